@@ -1,0 +1,42 @@
+//! `priboot`: the command line. A thin layer: parse arguments, call the library crates, print.
+
+mod cmd;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// priboot: the PRIBOOT expert driver for CARLA Leaderboard 2.0, with its own map engine,
+/// simulator and Leaderboard 2.0 scorer.
+#[derive(Parser)]
+#[command(name = "priboot", version, about, long_about = None, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Score Leaderboard 2.0 results JSON files: DS, IRS, RC, IP and per-km infractions.
+    Score(cmd::score::ScoreArgs),
+    /// OpenDRIVE maps: inspect, render, generate, and CARLA-compatible query outputs.
+    Map(cmd::map::MapArgs),
+    /// Route files (Leaderboard 2.0 / Bench2Drive XML): inspect and plan dense routes.
+    Routes(cmd::routes::RoutesArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Score(args) => cmd::score::run(args),
+        Command::Map(args) => cmd::map::run(args),
+        Command::Routes(args) => cmd::routes::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            // Bad input is the usual cause: one line, with the context chain, exit code 2.
+            eprintln!("error: {err:#}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -1,0 +1,1 @@
+//! OpenDRIVE map engine with CARLA semantics (in progress).

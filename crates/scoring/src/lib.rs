@@ -1,0 +1,1 @@
+//! Leaderboard 2.0 scoring (in progress).

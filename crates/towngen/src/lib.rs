@@ -1,0 +1,1 @@
+//! Procedural OpenDRIVE town generator: the embedded default map (in progress).
