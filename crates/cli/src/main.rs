@@ -22,6 +22,8 @@ enum Command {
     Map(cmd::map::MapArgs),
     /// Route files (Leaderboard 2.0 / Bench2Drive XML): inspect and plan dense routes.
     Routes(cmd::routes::RoutesArgs),
+    /// CARLA recorder files (.log): inspect.
+    Log(cmd::log::LogArgs),
 }
 
 fn main() -> ExitCode {
@@ -30,6 +32,7 @@ fn main() -> ExitCode {
         Command::Score(args) => cmd::score::run(args),
         Command::Map(args) => cmd::map::run(args),
         Command::Routes(args) => cmd::routes::run(args),
+        Command::Log(args) => cmd::log::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
