@@ -7,7 +7,10 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 fn logs_dir() -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/carla_logs"))
+    PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/data/carla_logs"
+    ))
 }
 
 /// Peak resident set size in KiB from /proc (Linux); 0 elsewhere.
@@ -30,7 +33,10 @@ fn main() {
             .filter(|p| p.extension().is_some_and(|x| x == "log"))
             .collect(),
         Err(e) => {
-            eprintln!("no logs at {}: {e}; nothing to measure", logs_dir().display());
+            eprintln!(
+                "no logs at {}: {e}; nothing to measure",
+                logs_dir().display()
+            );
             return;
         }
     };

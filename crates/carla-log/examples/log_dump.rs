@@ -18,8 +18,22 @@ fn main() {
                     s.hero().map(|h| (h.id, h.blueprint.as_str())),
                     s.collisions.len()
                 );
-                for a in s.actors.iter().filter(|a| a.kind == priboot_carla_log::ActorKind::Vehicle) {
-                    println!("   {} {} {:?} spawn {} destroyed {:?} alive {} pos {} dist {:.1}", a.id, a.blueprint, a.role_name(), a.spawn_frame, a.destroyed, a.frames_alive, a.frames_with_position, a.distance_m);
+                for a in s
+                    .actors
+                    .iter()
+                    .filter(|a| a.kind == priboot_carla_log::ActorKind::Vehicle)
+                {
+                    println!(
+                        "   {} {} {:?} spawn {} destroyed {:?} alive {} pos {} dist {:.1}",
+                        a.id,
+                        a.blueprint,
+                        a.role_name(),
+                        a.spawn_frame,
+                        a.destroyed,
+                        a.frames_alive,
+                        a.frames_with_position,
+                        a.distance_m
+                    );
                 }
                 if let Some(e) = damage {
                     println!("  damage: {e}");

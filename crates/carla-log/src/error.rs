@@ -18,7 +18,10 @@ impl fmt::Display for Place {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Place::Header => write!(f, "header"),
-            Place::Frame { index, id: Some(id) } => write!(f, "frame #{index} (CARLA frame {id})"),
+            Place::Frame {
+                index,
+                id: Some(id),
+            } => write!(f, "frame #{index} (CARLA frame {id})"),
             Place::Frame { index, id: None } => write!(f, "frame #{index}"),
         }
     }

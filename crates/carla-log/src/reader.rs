@@ -41,7 +41,8 @@ pub struct LogReader<R> {
 impl LogReader<BufReader<File>> {
     /// Opens a file; its length bounds every size field read from it.
     pub fn open(path: impl AsRef<Path>) -> Result<Self, LogError> {
-        let file = File::open(path.as_ref()).map_err(|source| LogError::Io { offset: 0, source })?;
+        let file =
+            File::open(path.as_ref()).map_err(|source| LogError::Io { offset: 0, source })?;
         let len = file
             .metadata()
             .map_err(|source| LogError::Io { offset: 0, source })?
@@ -131,7 +132,9 @@ impl<R: BufRead> LogReader<R> {
         }
         self.payload(size, id, start, place)?;
         let mut c = crate::bytes::Cursor::new(&self.buf);
-        let (Some(frame_id), Some(delta), Some(elapsed), 0) = (c.u64(), c.f64(), c.f64(), c.remaining()) else {
+        let (Some(frame_id), Some(delta), Some(elapsed), 0) =
+            (c.u64(), c.f64(), c.f64(), c.remaining())
+        else {
             return Err(self.format(
                 start,
                 place,
@@ -200,7 +203,9 @@ impl<R: BufRead> LogReader<R> {
     fn read_full(&mut self, out: &mut [u8]) -> Result<usize, LogError> {
         let mut got = 0;
         while got < out.len() {
-            let Some(rest) = out.get_mut(got..) else { break };
+            let Some(rest) = out.get_mut(got..) else {
+                break;
+            };
             match self.src.read(rest) {
                 Ok(0) => break,
                 Ok(n) => got += n,
@@ -227,7 +232,14 @@ impl<R: BufRead> LogReader<R> {
         Ok(b)
     }
 
-    fn truncated(&self, offset: u64, place: Place, what: &str, needed: u64, available: u64) -> LogError {
+    fn truncated(
+        &self,
+        offset: u64,
+        place: Place,
+        what: &str,
+        needed: u64,
+        available: u64,
+    ) -> LogError {
         self.format(
             offset,
             place,
@@ -262,7 +274,13 @@ impl<R: BufRead> LogReader<R> {
     /// Reads `size` payload bytes into the reused buffer. The size is checked against the bytes
     /// left (when the length is known) before any allocation; with an unknown length the buffer
     /// only grows as bytes actually arrive.
-    fn payload(&mut self, size: u32, id: u8, packet_offset: u64, place: Place) -> Result<(), LogError> {
+    fn payload(
+        &mut self,
+        size: u32,
+        id: u8,
+        packet_offset: u64,
+        place: Place,
+    ) -> Result<(), LogError> {
         let size64 = u64::from(size);
         let what = format!("a {} packet", packet_label(id));
         if let Some(len) = self.file_len {

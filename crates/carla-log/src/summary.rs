@@ -134,7 +134,11 @@ impl LogSummary {
             }
         }
         for p in &frame.positions {
-            let Some(a) = self.alive.get(&p.actor_id).and_then(|&i| self.actors.get_mut(i)) else {
+            let Some(a) = self
+                .alive
+                .get(&p.actor_id)
+                .and_then(|&i| self.actors.get_mut(i))
+            else {
                 continue;
             };
             if a.frames_with_position > 0 {
@@ -151,7 +155,11 @@ impl LogSummary {
             a.frames_with_position += 1;
         }
         for k in &frame.kinematics {
-            let Some(a) = self.alive.get(&k.actor_id).and_then(|&i| self.actors.get_mut(i)) else {
+            let Some(a) = self
+                .alive
+                .get(&k.actor_id)
+                .and_then(|&i| self.actors.get_mut(i))
+            else {
                 continue;
             };
             let s = k.velocity_mps.norm();

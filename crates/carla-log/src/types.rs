@@ -10,11 +10,12 @@ pub struct Vec3 {
 }
 
 impl Vec3 {
+    /// Division (not multiplication by 0.01) so that round centimetres give the nearest metres.
     pub(crate) fn from_cm(v: [f32; 3]) -> Self {
         Vec3 {
-            x: v[0] * 0.01,
-            y: v[1] * 0.01,
-            z: v[2] * 0.01,
+            x: v[0] / 100.0,
+            y: v[1] / 100.0,
+            z: v[2] / 100.0,
         }
     }
     pub(crate) fn raw(v: [f32; 3]) -> Self {

@@ -94,12 +94,15 @@ impl VersionEvidence {
         }
         match self.wheel_record_bytes {
             Some(36) => {
-                hi = Some(hi.map_or(0, |h| h.min(0)));
-                reasons.push("physics wheels of 36 bytes (0.9.10 layout, no tyre stiffness)".into());
+                hi = Some(0);
+                reasons
+                    .push("physics wheels of 36 bytes (0.9.10 layout, no tyre stiffness)".into());
             }
             Some(48) => {
                 lo = lo.max(1);
-                reasons.push("physics wheels of 48 bytes (tyre stiffness fields, after 0.9.10)".into());
+                reasons.push(
+                    "physics wheels of 48 bytes (tyre stiffness fields, after 0.9.10)".into(),
+                );
             }
             _ => {}
         }
