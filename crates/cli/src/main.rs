@@ -24,6 +24,8 @@ enum Command {
     Routes(cmd::routes::RoutesArgs),
     /// CARLA recorder files (.log): inspect.
     Log(cmd::log::LogArgs),
+    /// Render PRIBOOT's bird's-eye view at a pose on a map.
+    Bev(cmd::bev::BevArgs),
 }
 
 fn main() -> ExitCode {
@@ -33,6 +35,7 @@ fn main() -> ExitCode {
         Command::Map(args) => cmd::map::run(args),
         Command::Routes(args) => cmd::routes::run(args),
         Command::Log(args) => cmd::log::run(args),
+        Command::Bev(args) => cmd::bev::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

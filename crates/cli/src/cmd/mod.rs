@@ -1,3 +1,4 @@
+pub mod bev;
 pub mod log;
 pub mod map;
 pub mod routes;
