@@ -26,6 +26,8 @@ enum Command {
     Log(cmd::log::LogArgs),
     /// Render PRIBOOT's bird's-eye view at a pose on a map.
     Bev(cmd::bev::BevArgs),
+    /// The PRIBOOT network: inspect checkpoints, predict waypoints (needs the `torch` build).
+    Model(cmd::model::ModelArgs),
 }
 
 fn main() -> ExitCode {
@@ -36,6 +38,7 @@ fn main() -> ExitCode {
         Command::Routes(args) => cmd::routes::run(args),
         Command::Log(args) => cmd::log::run(args),
         Command::Bev(args) => cmd::bev::run(args),
+        Command::Model(args) => cmd::model::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

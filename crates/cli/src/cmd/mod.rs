@@ -1,5 +1,6 @@
 pub mod bev;
 pub mod log;
 pub mod map;
+pub mod model;
 pub mod routes;
 pub mod score;
