@@ -24,6 +24,8 @@ enum Command {
     Routes(cmd::routes::RoutesArgs),
     /// CARLA recorder files (.log): inspect.
     Log(cmd::log::LogArgs),
+    /// Drive route files in the closed-loop simulator and score them like Leaderboard 2.0.
+    Eval(cmd::eval::EvalArgs),
     /// Render PRIBOOT's bird's-eye view at a pose on a map.
     Bev(cmd::bev::BevArgs),
     /// The PRIBOOT network: inspect checkpoints, predict waypoints (needs the `torch` build).
@@ -38,6 +40,7 @@ fn main() -> ExitCode {
         Command::Routes(args) => cmd::routes::run(args),
         Command::Log(args) => cmd::log::run(args),
         Command::Bev(args) => cmd::bev::run(args),
+        Command::Eval(args) => cmd::eval::run(args),
         Command::Model(args) => cmd::model::run(args),
     };
     match result {

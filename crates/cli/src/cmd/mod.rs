@@ -1,4 +1,5 @@
 pub mod bev;
+pub mod eval;
 pub mod log;
 pub mod map;
 pub mod model;
