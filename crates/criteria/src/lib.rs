@@ -1,0 +1,2 @@
+//! `priboot-criteria`: Leaderboard 2.0's route criteria, the referee of the closed-loop
+//! simulator. Work in progress.
