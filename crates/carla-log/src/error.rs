@@ -37,8 +37,8 @@ pub enum Problem {
         needed: u64,
         available: u64,
     },
-    /// The magic string is not "CARLA_RECORDER".
-    #[error("not a CARLA recorder file (magic string {found:?})")]
+    /// The magic string is not "CARLA_RECORDER"; `found` says what is there instead.
+    #[error("not a CARLA recorder file: {found}")]
     BadMagic { found: String },
     /// A string's bytes are not UTF-8.
     #[error("{what} is not valid UTF-8")]
@@ -64,13 +64,12 @@ pub enum LogError {
         place: Place,
         problem: Problem,
     },
+    /// The file could not be opened.
+    #[error("cannot open: {error}")]
+    Open { error: std::io::Error },
     /// The operating system failed to read.
-    #[error("byte {offset}: read failed: {source}")]
-    Io {
-        offset: u64,
-        #[source]
-        source: std::io::Error,
-    },
+    #[error("byte {offset}: read failed: {error}")]
+    Io { offset: u64, error: std::io::Error },
 }
 
 impl LogError {
@@ -78,6 +77,7 @@ impl LogError {
     pub fn offset(&self) -> u64 {
         match self {
             LogError::Format { offset, .. } | LogError::Io { offset, .. } => *offset,
+            LogError::Open { .. } => 0,
         }
     }
 
@@ -85,7 +85,7 @@ impl LogError {
     pub fn place(&self) -> Option<Place> {
         match self {
             LogError::Format { place, .. } => Some(*place),
-            LogError::Io { .. } => None,
+            LogError::Io { .. } | LogError::Open { .. } => None,
         }
     }
 

@@ -41,11 +41,10 @@ pub struct LogReader<R> {
 impl LogReader<BufReader<File>> {
     /// Opens a file; its length bounds every size field read from it.
     pub fn open(path: impl AsRef<Path>) -> Result<Self, LogError> {
-        let file =
-            File::open(path.as_ref()).map_err(|source| LogError::Io { offset: 0, source })?;
+        let file = File::open(path.as_ref()).map_err(|error| LogError::Open { error })?;
         let len = file
             .metadata()
-            .map_err(|source| LogError::Io { offset: 0, source })?
+            .map_err(|error| LogError::Open { error })?
             .len();
         LogReader::with_len(BufReader::with_capacity(1 << 16, file), Some(len))
     }
@@ -210,10 +209,10 @@ impl<R: BufRead> LogReader<R> {
                 Ok(0) => break,
                 Ok(n) => got += n,
                 Err(e) if e.kind() == io::ErrorKind::Interrupted => {}
-                Err(source) => {
+                Err(error) => {
                     return Err(LogError::Io {
                         offset: self.pos + got as u64,
-                        source,
+                        error,
                     })
                 }
             }
@@ -301,10 +300,10 @@ impl<R: BufRead> LogReader<R> {
             let read = (&mut self.src).take(size64).read_to_end(&mut self.buf);
             let got = self.buf.len() as u64;
             self.pos += got;
-            if let Err(source) = read {
+            if let Err(error) = read {
                 return Err(LogError::Io {
                     offset: self.pos,
-                    source,
+                    error,
                 });
             }
             if got < size64 {
@@ -343,13 +342,15 @@ impl<R: BufRead> LogReader<R> {
                 magic_at,
                 Place::Header,
                 Problem::BadMagic {
-                    found: format!("(a string of {magic_len} bytes)"),
+                    found: format!(
+                        "a {magic_len}-byte string where the 14-byte \"{MAGIC}\" belongs"
+                    ),
                 },
             ));
         }
         let raw = self.exact::<14>("the magic string", Place::Header)?;
         if raw != *MAGIC.as_bytes() {
-            let found = String::from_utf8_lossy(&raw).into_owned();
+            let found = format!("magic string {:?}", String::from_utf8_lossy(&raw));
             return Err(self.format(magic_at, Place::Header, Problem::BadMagic { found }));
         }
         let date = i64::from_le_bytes(self.exact::<8>("the date", Place::Header)?);

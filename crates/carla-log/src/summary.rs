@@ -10,6 +10,10 @@ use crate::version::{VersionEvidence, VersionGuess};
 use std::collections::BTreeMap;
 use std::path::Path;
 
+/// A move longer than this within one frame counts as a teleport, not driving (100+ m/s at
+/// CARLA's usual 0.05–0.1 s steps).
+pub const TELEPORT_M: f32 = 10.0;
+
 /// One actor over the whole recording.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ActorRecord {
@@ -26,8 +30,11 @@ pub struct ActorRecord {
     pub frames_with_position: u64,
     pub first_location_m: Vec3,
     pub last_location_m: Vec3,
-    /// Path length from consecutive positions.
+    /// Path length from consecutive positions, leaving out teleports.
     pub distance_m: f64,
+    /// Steps longer than [`TELEPORT_M`] in one frame (scenario set-ups move actors to
+    /// z = −500 m and back), left out of `distance_m`.
+    pub teleports: u32,
     pub max_speed_mps: Option<f32>,
 }
 
@@ -118,6 +125,7 @@ impl LogSummary {
                 first_location_m: add.location_m,
                 last_location_m: add.location_m,
                 distance_m: 0.0,
+                teleports: 0,
                 max_speed_mps: None,
             });
         }
@@ -147,7 +155,12 @@ impl LogSummary {
                     y: p.location_m.y - a.last_location_m.y,
                     z: p.location_m.z - a.last_location_m.z,
                 };
-                a.distance_m += f64::from(d.norm());
+                let step = d.norm();
+                if step > TELEPORT_M {
+                    a.teleports += 1;
+                } else {
+                    a.distance_m += f64::from(step);
+                }
             } else {
                 a.first_location_m = p.location_m;
             }

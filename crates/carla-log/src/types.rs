@@ -57,8 +57,9 @@ pub enum ActorKind {
     Vehicle,
     Walker,
     TrafficLight,
-    /// Value 4: "traffic sign" from 0.9.12 on (0.9.10 used 4 for "invalid").
     TrafficSign,
+    Sensor,
+    /// Any other value (CARLA's "invalid" is 6).
     Unknown(u8),
 }
 
@@ -70,6 +71,7 @@ impl ActorKind {
             2 => ActorKind::Walker,
             3 => ActorKind::TrafficLight,
             4 => ActorKind::TrafficSign,
+            5 => ActorKind::Sensor,
             other => ActorKind::Unknown(other),
         }
     }
@@ -81,6 +83,7 @@ impl ActorKind {
             ActorKind::Walker => "walker",
             ActorKind::TrafficLight => "traffic light",
             ActorKind::TrafficSign => "traffic sign",
+            ActorKind::Sensor => "sensor",
             ActorKind::Unknown(_) => "unknown",
         }
     }

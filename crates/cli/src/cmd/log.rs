@@ -1,5 +1,13 @@
-//! `priboot log ...`: PLACEHOLDER, owned by the CARLA-recorder work.
+//! `priboot log ...`: CARLA recorder files. `info` prints a summary like CARLA's
+//! `show_recorder_file_info`; the reading itself is in `priboot-carla-log`.
+use anyhow::Context;
 use clap::{Args, Subcommand};
+use priboot_carla_log::{
+    format_utc, packet_label, ActorKind, ActorRecord, Frame, LogSummary, PacketId,
+};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::io::Write as _;
 use std::path::PathBuf;
 
 #[derive(Args)]
@@ -18,10 +26,308 @@ enum LogCommand {
 pub struct InfoArgs {
     /// CARLA recorder file (.log)
     pub file: PathBuf,
+    /// Also print one line of packet counts per frame.
+    #[arg(long, short)]
+    pub verbose: bool,
+    /// Read a damaged or truncated file up to the damage, print what was read and warn,
+    /// instead of failing.
+    #[arg(long)]
+    pub allow_truncated: bool,
 }
 
 pub fn run(args: LogArgs) -> anyhow::Result<()> {
     match args.command {
-        LogCommand::Info(_) => anyhow::bail!("log info: not built yet"),
+        LogCommand::Info(a) => info(a),
     }
+}
+
+fn info(a: InfoArgs) -> anyhow::Result<()> {
+    // Locked stdout with write errors kept, so `| head` ends the output instead of panicking.
+    let mut out = std::io::stdout().lock();
+    let mut write_err: Option<std::io::Error> = None;
+    let mut emit = |out: &mut std::io::StdoutLock<'_>, text: &str| {
+        if write_err.is_none() {
+            if let Err(e) = out.write_all(text.as_bytes()) {
+                write_err = Some(e);
+            }
+        }
+    };
+    let verbose = a.verbose;
+    if verbose {
+        emit(&mut out, &format!("{}\n", frame_line_header()));
+    }
+    let (summary, damage) = LogSummary::read_file(&a.file, a.allow_truncated, |f| {
+        if verbose {
+            emit(&mut out, &format!("{}\n", frame_line(f)));
+        }
+    })
+    .with_context(|| format!("reading {}", a.file.display()))?;
+    if verbose {
+        emit(&mut out, "\n");
+    }
+    emit(&mut out, &render(&a.file, &summary));
+    if let Some(e) = damage {
+        eprintln!(
+            "warning: {}: stopped at damage, the summary covers the {} complete frames before it: {e}",
+            a.file.display(),
+            summary.frames
+        );
+    }
+    match write_err {
+        Some(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(e).context("writing to stdout")
+        }
+        _ => Ok(()),
+    }
+}
+
+const COUNTED: [(PacketId, &str); 9] = [
+    (PacketId::EventAdd, "add"),
+    (PacketId::EventDel, "del"),
+    (PacketId::Collision, "coll"),
+    (PacketId::Position, "pos"),
+    (PacketId::State, "tl"),
+    (PacketId::AnimVehicle, "ctrl"),
+    (PacketId::AnimWalker, "walk"),
+    (PacketId::Kinematics, "kin"),
+    (PacketId::BoundingBox, "bbox"),
+];
+
+fn frame_line_header() -> String {
+    let mut s = format!("{:>7} {:>8} {:>9} {:>7}", "#", "frame", "time_s", "bytes");
+    for (_, name) in COUNTED {
+        let _ = write!(s, " {name:>5}");
+    }
+    s.push_str("  other packets");
+    s
+}
+
+/// Record counts of one frame (records, not packets: a position packet holds many).
+fn frame_line(f: &Frame) -> String {
+    let counts = [
+        f.actors_added.len(),
+        f.actors_deleted.len(),
+        f.collisions.len(),
+        f.positions.len(),
+        f.traffic_lights.len(),
+        f.vehicle_controls.len(),
+        f.walker_animations.len(),
+        f.kinematics.len(),
+        f.bounding_boxes.len(),
+    ];
+    let mut s = format!(
+        "{:>7} {:>8} {:>9.3} {:>7}",
+        f.index, f.id, f.elapsed_s, f.byte_len
+    );
+    for c in counts {
+        let _ = write!(s, " {c:>5}");
+    }
+    let listed: Vec<u8> = COUNTED.iter().map(|(p, _)| *p as u8).collect();
+    let others: Vec<String> = f
+        .packet_counts
+        .ids()
+        .filter(|(id, _)| {
+            !listed.contains(id)
+                && *id != PacketId::FrameStart as u8
+                && *id != PacketId::FrameEnd as u8
+        })
+        .map(|(id, n)| {
+            if n == 1 {
+                packet_label(id)
+            } else {
+                format!("{}×{n}", packet_label(id))
+            }
+        })
+        .collect();
+    if !others.is_empty() {
+        let _ = write!(s, "  {}", others.join(", "));
+    }
+    s
+}
+
+fn render(path: &std::path::Path, s: &LogSummary) -> String {
+    let mut o = String::new();
+    let v = s.version();
+    let _ = writeln!(
+        o,
+        "File:        {} ({} bytes read)",
+        path.display(),
+        s.bytes
+    );
+    let _ = writeln!(
+        o,
+        "Format:      CARLA_RECORDER, version field {}",
+        s.header.format_version
+    );
+    let _ = writeln!(o, "Looks like:  CARLA {}", v.range());
+    for r in &v.reasons {
+        let _ = writeln!(o, "               - {r}");
+    }
+    let _ = writeln!(o, "Map:         {}", s.header.map);
+    let _ = writeln!(o, "Date:        {} UTC", format_utc(s.header.date_unix_s));
+    match (s.first_frame_id, s.last_frame_id) {
+        (Some(a), Some(b)) => {
+            let _ = writeln!(o, "Frames:      {} (CARLA frames {a}–{b})", s.frames);
+        }
+        _ => {
+            let _ = writeln!(o, "Frames:      0");
+        }
+    }
+    let step = if s.frames > 1 {
+        format!(", mean step {:.4} s", s.duration_s / (s.frames - 1) as f64)
+    } else {
+        String::new()
+    };
+    let _ = writeln!(o, "Duration:    {:.3} s{step}", s.duration_s);
+    let _ = writeln!(
+        o,
+        "Additional:  {}",
+        if s.additional_data {
+            "yes (velocities, bounding boxes)"
+        } else {
+            "no"
+        }
+    );
+
+    // Hero first: it is what an importer needs.
+    match s.hero() {
+        Some(h) => {
+            let _ = writeln!(o, "Hero:        {}", actor_line(h));
+        }
+        None => {
+            let _ = writeln!(o, "Hero:        none (no actor with role_name=hero)");
+        }
+    }
+
+    let _ = writeln!(o, "\nActors: {} spawned", s.actors.len());
+    let mut by_kind: BTreeMap<ActorKind, Vec<&ActorRecord>> = BTreeMap::new();
+    for a in &s.actors {
+        by_kind.entry(a.kind).or_default().push(a);
+    }
+    for (kind, actors) in &by_kind {
+        let _ = writeln!(o, "  {} ({}):", kind_plural(*kind), actors.len());
+        if matches!(kind, ActorKind::Vehicle | ActorKind::Walker) {
+            for a in actors {
+                let _ = writeln!(o, "    {}", actor_line(a));
+            }
+        } else {
+            // Many static actors: group by blueprint with their ids.
+            let mut by_bp: BTreeMap<&str, Vec<u32>> = BTreeMap::new();
+            for a in actors {
+                by_bp.entry(a.blueprint.as_str()).or_default().push(a.id);
+            }
+            for (bp, ids) in by_bp {
+                let _ = writeln!(o, "    {bp} ×{}: ids {}", ids.len(), id_ranges(&ids));
+            }
+        }
+    }
+
+    let _ = writeln!(o, "\nCollisions: {}", s.collisions.len());
+    for c in &s.collisions {
+        let name = |id: u32, hero: bool| {
+            let base = if id == u32::MAX {
+                "a non-actor (static)".to_owned()
+            } else {
+                match s.actor(id) {
+                    Some(a) => format!("{id} {}", a.blueprint),
+                    None => format!("{id} (unknown)"),
+                }
+            };
+            if hero {
+                format!("{base} [hero]")
+            } else {
+                base
+            }
+        };
+        let _ = writeln!(
+            o,
+            "  frame {:>6} {:>9.3} s: {} with {}",
+            c.frame_id,
+            c.elapsed_s,
+            name(c.collision.actor1, c.collision.actor1_is_hero),
+            name(c.collision.actor2, c.collision.actor2_is_hero)
+        );
+    }
+
+    let _ = writeln!(o, "\nPackets:");
+    for (id, n) in s.packet_counts.ids() {
+        let _ = writeln!(o, "  {:<28} {n:>8}", packet_label(id));
+    }
+    if s.skipped_packets > 0 {
+        let _ = writeln!(
+            o,
+            "  ({} packets passed over by size: unknown ids or contents not decoded)",
+            s.skipped_packets
+        );
+    }
+    o
+}
+
+fn kind_plural(k: ActorKind) -> String {
+    match k {
+        ActorKind::Other => "other".into(),
+        ActorKind::Vehicle => "vehicles".into(),
+        ActorKind::Walker => "walkers".into(),
+        ActorKind::TrafficLight => "traffic lights".into(),
+        ActorKind::TrafficSign => "traffic signs".into(),
+        ActorKind::Sensor => "sensors".into(),
+        ActorKind::Unknown(v) => format!("unknown type {v}"),
+    }
+}
+
+fn actor_line(a: &ActorRecord) -> String {
+    let role = a
+        .role_name()
+        .map(|r| format!(" role={r}"))
+        .unwrap_or_default();
+    let end = match a.destroyed {
+        Some((f, t)) => format!("destroyed frame {f} ({t:.2} s)"),
+        None => "alive at end".into(),
+    };
+    let teleports = match a.teleports {
+        0 => String::new(),
+        n => format!(" ({n} teleports left out)"),
+    };
+    let speed = a
+        .max_speed_mps
+        .map(|v| format!(", max {v:.1} m/s"))
+        .unwrap_or_default();
+    format!(
+        "id {} {}{role}: spawned frame {} ({:.2} s), {end}; {} frames with pose, path {:.1} m{teleports}{speed}; \
+         start ({:.1}, {:.1}) end ({:.1}, {:.1})",
+        a.id,
+        a.blueprint,
+        a.spawn_frame,
+        a.spawn_elapsed_s,
+        a.frames_with_position,
+        a.distance_m,
+        a.first_location_m.x,
+        a.first_location_m.y,
+        a.last_location_m.x,
+        a.last_location_m.y
+    )
+}
+
+/// `1-3, 7, 9-12` from sorted-or-not ids.
+fn id_ranges(ids: &[u32]) -> String {
+    let mut v = ids.to_vec();
+    v.sort_unstable();
+    v.dedup();
+    let mut parts = Vec::new();
+    let mut i = 0;
+    while i < v.len() {
+        let start = v[i];
+        let mut end = start;
+        while i + 1 < v.len() && v[i + 1] == end + 1 {
+            i += 1;
+            end = v[i];
+        }
+        parts.push(if start == end {
+            start.to_string()
+        } else {
+            format!("{start}-{end}")
+        });
+        i += 1;
+    }
+    parts.join(", ")
 }
