@@ -92,7 +92,7 @@ pub fn infraction_rate_score(
     rules: &ScoringRules,
 ) -> f64 {
     let length_km = (route_length_m / 1000.0).max(0.001);
-    let weighted: f64 = events.iter().map(|e| rules.preset.severity(e)).sum();
+    let weighted = sum(events.iter().map(|e| rules.preset.severity(e)));
     route_completion * (-rules.lambda * weighted / length_km).exp()
 }
 
@@ -105,13 +105,12 @@ pub fn score_route(record: &RouteRecord, rules: &ScoringRules) -> RouteScore {
     for kind in InfractionKind::ALL {
         *counts.get_mut(kind) = record.infractions.get(kind).len() as u64;
     }
-    let outside_lanes_m = record
+    let outside_lanes_m = sum(record
         .infractions
         .outside_route_lanes
         .iter()
         .filter_map(|m| messages::parse_outside_route_lanes(m))
-        .map(|(meters, _)| meters)
-        .sum();
+        .map(|(meters, _)| meters));
     // The recorded IP came from unrounded percentages; the messages print them to 2 decimals.
     // When the two agree to that precision, the record is the better number (and is what the
     // Leaderboard aggregated); otherwise the rules differ from the file's and ours stand.
@@ -141,6 +140,12 @@ pub fn score_route(record: &RouteRecord, rules: &ScoringRules) -> RouteScore {
     }
 }
 
+/// Left-to-right sum starting at +0.0, like Python's `sum` (Rust's float `Sum` starts at −0.0,
+/// which would print an empty sum as "-0.0").
+fn sum(values: impl Iterator<Item = f64>) -> f64 {
+    values.fold(0.0, |acc, v| acc + v)
+}
+
 /// Mean and sample standard deviation of one score over the planned routes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MeanStd {
@@ -152,9 +157,9 @@ pub struct MeanStd {
 
 fn mean_std(values: impl Iterator<Item = f64> + Clone, planned: u64) -> MeanStd {
     let n = planned.max(1) as f64;
-    let mean = round_to(values.clone().sum::<f64>() / n, 6);
+    let mean = round_to(sum(values.clone()) / n, 6);
     let std_dev = if planned > 1 {
-        let ss: f64 = values.map(|v| (v - mean).powi(2)).sum();
+        let ss = sum(values.map(|v| (v - mean).powi(2)));
         round_to((ss / (n - 1.0)).sqrt(), 3)
     } else {
         0.0
@@ -192,17 +197,13 @@ pub fn score_global(
     rules: ScoringRules,
 ) -> GlobalScore {
     let planned = planned_routes.max(routes.len() as u64);
-    let km_driven = routes
+    let km_driven = sum(routes
         .iter()
-        .map(|r| r.route_length_m / 1000.0 * r.route_completion / 100.0)
-        .sum::<f64>()
-        .max(0.001);
+        .map(|r| r.route_length_m / 1000.0 * r.route_completion / 100.0))
+    .max(0.001);
     let infractions = InfractionRates::from_fn(|kind| {
         if kind == InfractionKind::OutsideRouteLanes {
-            round_to(
-                routes.iter().map(|r| r.outside_lanes_m).sum::<f64>() / 1000.0,
-                3,
-            )
+            round_to(sum(routes.iter().map(|r| r.outside_lanes_m)) / 1000.0, 3)
         } else {
             let n: u64 = routes.iter().map(|r| *r.counts.get(kind)).sum();
             round_to(n as f64 / km_driven, 3)
@@ -224,9 +225,9 @@ pub fn score_global(
         infraction_rate_score: mean_std(routes.iter().map(|r| r.infraction_rate_score), planned),
         km_driven,
         infractions,
-        total_length_m: routes.iter().map(|r| r.route_length_m).sum(),
-        duration_game_s: routes.iter().map(|r| r.duration_game_s).sum(),
-        duration_system_s: routes.iter().map(|r| r.duration_system_s).sum(),
+        total_length_m: sum(routes.iter().map(|r| r.route_length_m)),
+        duration_game_s: sum(routes.iter().map(|r| r.duration_game_s)),
+        duration_system_s: sum(routes.iter().map(|r| r.duration_system_s)),
         status: status.to_string(),
         exceptions: routes
             .iter()

@@ -83,3 +83,14 @@ fn a_clean_route_has_irs_equal_to_rc() {
     assert_eq!(s.infraction_rate_score, 80.0);
     assert_eq!(s.driving_score, 80.0);
 }
+
+#[test]
+fn empty_sums_are_positive_zero() {
+    let mut r = record();
+    r.infractions = InfractionLists::default();
+    let s = score_route(&r, &ScoringRules::default());
+    let g = priboot_scoring::score_global(&[s], 1, ScoringRules::default());
+    let rates = serde_json::to_string(&g.global_record().infractions).unwrap();
+    assert!(!rates.contains("-0.0"), "{rates}");
+    assert!(rates.contains("\"outside_route_lanes\":0.0"), "{rates}");
+}
