@@ -27,8 +27,11 @@ fn synthetic(routes: usize) -> ResultsFile {
         .map(|i| {
             let mut inf = InfractionLists::default();
             for _ in 0..(rng.next() * 4.0) as usize {
-                inf.collisions_vehicle
-                    .push(messages::collision("vehicle.tesla.model3", i as u64, at));
+                inf.collisions_vehicle.push(messages::collision(
+                    "vehicle.tesla.model3",
+                    i as u64,
+                    at,
+                ));
             }
             if rng.next() < 0.2 {
                 inf.red_light.push(messages::red_light(7, at));
@@ -38,17 +41,28 @@ fn synthetic(routes: usize) -> ResultsFile {
                     .push(messages::min_speed(40.0 + 60.0 * rng.next()));
             }
             if rng.next() < 0.3 {
-                inf.outside_route_lanes
-                    .push(messages::outside_route_lanes(10.0 * rng.next(), 5.0 * rng.next()));
+                inf.outside_route_lanes.push(messages::outside_route_lanes(
+                    10.0 * rng.next(),
+                    5.0 * rng.next(),
+                ));
             }
-            let rc = if rng.next() < 0.7 { 100.0 } else { (rng.next() * 10000.0).round() / 100.0 };
+            let rc = if rng.next() < 0.7 {
+                100.0
+            } else {
+                (rng.next() * 10000.0).round() / 100.0
+            };
             RouteRecord {
                 index: Some(i as i64),
                 route_id: format!("RouteScenario_{i}_rep0"),
                 scenario_name: None,
                 weather_id: None,
                 save_name: None,
-                status: if rc == 100.0 { "Completed" } else { "Failed - Agent got blocked" }.into(),
+                status: if rc == 100.0 {
+                    "Completed"
+                } else {
+                    "Failed - Agent got blocked"
+                }
+                .into(),
                 num_infractions: inf.total(),
                 infractions: inf,
                 scores: RouteScores {
@@ -105,14 +119,20 @@ fn main() {
         bytes as f64 / 1e6,
         best
     );
-    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scripts/lb_reference_score.py");
+    let script = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scripts/lb_reference_score.py"
+    );
     match std::process::Command::new("python3")
         .arg(script)
         .arg(&path)
         .output()
     {
         Ok(out) if out.status.success() => {
-            let py: f64 = String::from_utf8_lossy(&out.stdout).trim().parse().unwrap_or(f64::NAN);
+            let py: f64 = String::from_utf8_lossy(&out.stdout)
+                .trim()
+                .parse()
+                .unwrap_or(f64::NAN);
             println!(
                 "python LB-formula scorer: {py:.3} s (best of 3) -> priboot is {:.1}x faster",
                 py / best
