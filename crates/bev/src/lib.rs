@@ -1,0 +1,1 @@
+//! PRIBOOT's bird's-eye view (BEV).
