@@ -1,0 +1,1 @@
+//! priboot-agents: agents for the simulator (work in progress).

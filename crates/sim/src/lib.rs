@@ -1,0 +1,1 @@
+//! priboot-sim: the closed-loop simulator (work in progress).
