@@ -160,24 +160,38 @@ impl<R: BufRead> LogReader<R> {
             if id == PacketId::FrameStart as u8 {
                 return Err(self.format(offset, place, Problem::NestedFrameStart));
             }
-            self.payload(size, id, offset, place)?;
-            frame.packet_counts.bump(id);
-            let decoded = match PacketId::from_u8(id) {
-                Some(known) => match decode(known, &self.buf, frame) {
-                    Ok(decoded) => decoded,
-                    Err(bad) => {
-                        return Err(self.format(
-                            offset + 5 + bad.at as u64,
-                            place,
-                            Problem::BadPayload {
-                                packet: packet_label(id),
-                                detail: bad.detail,
-                            },
-                        ))
-                    }
-                },
-                None => false,
+            let known = PacketId::from_u8(id);
+            // Fast path: decode straight from the read buffer when the whole payload is there.
+            let size_us = size as usize;
+            let fast = match (known, self.src.fill_buf()) {
+                (Some(k), Ok(avail)) => avail.get(..size_us).map(|p| decode(k, p, frame)),
+                _ => None,
             };
+            let result = match fast {
+                Some(r) => {
+                    self.src.consume(size_us);
+                    self.pos += u64::from(size);
+                    r
+                }
+                None => {
+                    self.payload(size, id, offset, place)?;
+                    match known {
+                        Some(k) => decode(k, &self.buf, frame),
+                        None => Ok(false),
+                    }
+                }
+            };
+            frame.packet_counts.bump(id);
+            let decoded = result.map_err(|bad| {
+                self.format(
+                    offset + 5 + bad.at as u64,
+                    place,
+                    Problem::BadPayload {
+                        packet: packet_label(id),
+                        detail: bad.detail,
+                    },
+                )
+            })?;
             if !decoded {
                 frame.skipped.push(SkippedPacket { id, offset, size });
             }
@@ -281,11 +295,12 @@ impl<R: BufRead> LogReader<R> {
         place: Place,
     ) -> Result<(), LogError> {
         let size64 = u64::from(size);
-        let what = format!("a {} packet", packet_label(id));
+        // Built only on error: this runs for every packet.
+        let what = || format!("a {} packet", packet_label(id));
         if let Some(len) = self.file_len {
             let left = len.saturating_sub(self.pos);
             if size64 > left {
-                return Err(self.truncated(packet_offset, place, &what, size64, left));
+                return Err(self.truncated(packet_offset, place, &what(), size64, left));
             }
             let mut buf = std::mem::take(&mut self.buf);
             buf.resize(size as usize, 0);
@@ -293,7 +308,7 @@ impl<R: BufRead> LogReader<R> {
             self.buf = buf;
             let got = got?;
             if got < size as usize {
-                return Err(self.truncated(packet_offset, place, &what, size64, got as u64));
+                return Err(self.truncated(packet_offset, place, &what(), size64, got as u64));
             }
         } else {
             self.buf.clear();
@@ -307,7 +322,7 @@ impl<R: BufRead> LogReader<R> {
                 });
             }
             if got < size64 {
-                return Err(self.truncated(packet_offset, place, &what, size64, got));
+                return Err(self.truncated(packet_offset, place, &what(), size64, got));
             }
         }
         Ok(())

@@ -4,7 +4,29 @@
 
 use crate::frame::Frame;
 use crate::types::*;
-use std::collections::BTreeMap;
+use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// Actor ids are small integers: one multiply spreads them well enough, and is several times
+/// cheaper than SipHash on the per-record lookups that dominate `apply`.
+#[derive(Default)]
+struct IdHasher(u64);
+
+impl Hasher for IdHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for b in bytes {
+            self.0 = (self.0 ^ u64::from(*b)).wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+    fn write_u32(&mut self, v: u32) {
+        self.0 = u64::from(v).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    }
+}
+
+type IdMap<V> = HashMap<u32, V, BuildHasherDefault<IdHasher>>;
 
 /// One actor as known after the frames applied so far.
 #[derive(Debug, Clone, PartialEq)]
@@ -56,7 +78,7 @@ impl ActorState {
 /// The actors alive after the frames applied so far.
 #[derive(Debug, Clone, Default)]
 pub struct WorldState {
-    actors: BTreeMap<u32, ActorState>,
+    actors: IdMap<ActorState>,
     /// CARLA frame id and seconds of the last frame applied.
     pub frame_id: u64,
     pub elapsed_s: f64,
@@ -162,9 +184,11 @@ impl WorldState {
         self.collisions.extend_from_slice(&frame.collisions);
     }
 
-    /// Actors alive, by id.
+    /// Actors alive, in ascending id order.
     pub fn actors(&self) -> impl Iterator<Item = &ActorState> {
-        self.actors.values()
+        let mut v: Vec<&ActorState> = self.actors.values().collect();
+        v.sort_unstable_by_key(|a| a.id);
+        v.into_iter()
     }
 
     pub fn actor(&self, id: u32) -> Option<&ActorState> {
@@ -181,11 +205,15 @@ impl WorldState {
 
     /// The ego vehicle (`role_name = hero`), if alive; the lowest id if several.
     pub fn hero(&self) -> Option<&ActorState> {
-        self.actors.values().find(|a| a.is_hero())
+        self.actors
+            .values()
+            .filter(|a| a.is_hero())
+            .min_by_key(|a| a.id)
     }
 
-    /// A copy of the actors alive, for an importer that keeps per-frame snapshots.
+    /// A copy of the actors alive in ascending id order, for an importer that keeps
+    /// per-frame snapshots.
     pub fn snapshot(&self) -> Vec<ActorState> {
-        self.actors.values().cloned().collect()
+        self.actors().cloned().collect()
     }
 }
