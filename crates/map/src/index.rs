@@ -1,5 +1,12 @@
-//! Spatial index over lane-centre segments (rstar), as libcarla's segment R-tree.
-//! IN PROGRESS: filled by `queries::build_map`.
+//! Spatial index over lane-centre segments (rstar). IN PROGRESS.
+
+use crate::map::Map;
 
 #[derive(Debug, Default)]
 pub(crate) struct SpatialIndex {}
+
+impl SpatialIndex {
+    pub(crate) fn build(_map: &Map) -> SpatialIndex {
+        SpatialIndex {}
+    }
+}

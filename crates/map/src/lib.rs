@@ -11,6 +11,7 @@
 //! normalised). The raw parsed file ([`model::OpenDrive`], OpenDRIVE frame) is public
 //! read-only data for renderers ([`Map::opendrive`]).
 
+mod build;
 pub mod carla_csv;
 mod error;
 pub mod geometry;

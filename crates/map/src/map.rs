@@ -23,8 +23,11 @@ pub struct LaneInfo {
     pub s1: f64,
     /// Junction id of the road, -1 outside junctions.
     pub junction_id: i32,
-    pub(crate) succ: (u32, u32),
-    pub(crate) pred: (u32, u32),
+    /// Index of the lane in `opendrive().roads[road_index].sections[section_index].lanes`.
+    pub raw_index: u32,
+    /// CARLA's next / previous lanes (in driving direction): ranges into `Map::links`.
+    pub(crate) next: (u32, u32),
+    pub(crate) prev: (u32, u32),
 }
 
 /// Axis-aligned bounds of all lane borders, CARLA frame.
@@ -48,6 +51,8 @@ pub struct Map {
     pub(crate) links: Vec<u32>,
     pub(crate) index: SpatialIndex,
     pub(crate) signals: Vec<SignalInfo>,
+    /// Problems the loader worked around (links to lanes that do not exist), one line each.
+    pub(crate) warnings: Vec<String>,
 }
 
 impl Map {
@@ -73,7 +78,7 @@ impl Map {
 
     fn build(name: String, file: &str, text: &str) -> Result<Map, MapError> {
         let odr = crate::parse::parse(file, text)?;
-        crate::queries::build_map(name, file, odr)
+        crate::build::build_map(name, file, odr)
     }
 
     pub fn name(&self) -> &str {
@@ -103,6 +108,12 @@ impl Map {
 
     pub fn junction(&self, junction_id: i32) -> Option<&crate::model::Junction> {
         self.odr.junctions.iter().find(|j| j.id == junction_id)
+    }
+
+    /// Problems the loader worked around, with file and line (e.g. a lane link to a lane
+    /// that does not exist, which libcarla ignores too).
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
     }
 
     /// Signals (traffic lights, stop signs, speed limits, ...), CARLA frame.

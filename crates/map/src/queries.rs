@@ -1,105 +1,460 @@
-//! CARLA's map queries on a built [`Map`]. IN PROGRESS: the signatures are final; bodies
-//! that still return empty answers say so.
+//! CARLA's map queries on a built [`Map`]: waypoints by (road, lane, s), next/previous,
+//! generate_waypoints, topology, left/right lanes, speed limits.
 
-use std::collections::HashMap;
-
-use crate::error::MapError;
-use crate::index::SpatialIndex;
 use crate::map::{LaneInfo, Map, MapBounds};
-use crate::model::OpenDrive;
-use crate::signals::SignalInfo;
-use crate::types::{LaneType, Location, Waypoint};
+use crate::model::{record_at, Road};
+use crate::types::{
+    LaneChange, LaneMarkingType, LaneType, Location, Rotation, Transform, Waypoint,
+};
 
-pub(crate) fn build_map(name: String, _file: &str, odr: OpenDrive) -> Result<Map, MapError> {
-    let road_by_id: HashMap<u32, u32> = odr
-        .roads
-        .iter()
-        .enumerate()
-        .map(|(i, r)| (r.id, i as u32))
-        .collect();
-    let lanes: Vec<LaneInfo> = Vec::new();
-    Ok(Map {
-        name,
-        odr,
-        road_by_id,
-        lanes,
-        section_first_lane: Vec::new(),
-        links: Vec::new(),
-        index: SpatialIndex::default(),
-        signals: Vec::new(),
-    })
+/// libcarla's epsilon for s bookkeeping (10 * f64::EPSILON), kept for identical boundaries.
+pub(crate) const EPSILON: f64 = 10.0 * f64::EPSILON;
+
+/// Road-level pose at s: reference point shifted by the lane offset, OpenDRIVE frame.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct RoadPose {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+    /// Heading of the reference line, radians.
+    pub hdg: f64,
+    /// dz/ds of the elevation.
+    pub slope: f64,
+    /// d(lane offset)/ds.
+    pub d_offset: f64,
+}
+
+pub(crate) fn road_pose(road: &Road, s: f64) -> RoadPose {
+    let s = s.clamp(0.0, road.length);
+    let gi = record_at(&road.plan_view, s, |g| g.s).unwrap_or(0);
+    let g = &road.plan_view[gi];
+    let p = g.eval(s - g.s);
+    let (offset, d_offset) = record_at(&road.lane_offsets, s, |c| c.s0)
+        .map(|i| (road.lane_offsets[i].eval(s), road.lane_offsets[i].deriv(s)))
+        .unwrap_or((0.0, 0.0));
+    let (z, slope) = match record_at(&road.elevation, s, |c| c.s0) {
+        Some(i) => (road.elevation[i].eval(s), road.elevation[i].deriv(s)),
+        None => (0.0, 0.0),
+    };
+    let (sh, ch) = p.hdg.sin_cos();
+    RoadPose {
+        x: p.x - offset * sh,
+        y: p.y + offset * ch,
+        z,
+        hdg: p.hdg,
+        slope,
+        d_offset,
+    }
 }
 
 impl Map {
-    /// `get_waypoint_xodr(road_id, lane_id, s)`: the waypoint on that lane at road s, or
-    /// `None` when the road, the s (outside [0, length)) or the lane at s does not exist.
-    pub fn waypoint_xodr(&self, _road_id: u32, _lane_id: i32, _s: f64) -> Option<Waypoint> {
-        None // IN PROGRESS
+    /// Width of a raw lane of a section at road s (and its d/ds).
+    fn raw_width(&self, road: &Road, si: usize, raw: usize, s: f64) -> (f64, f64) {
+        let sec = &road.sections[si];
+        let lane = &sec.lanes[raw];
+        let ds = s - sec.s;
+        match record_at(&lane.widths, ds, |c| c.s0) {
+            Some(i) => (lane.widths[i].eval(ds), lane.widths[i].deriv(ds)),
+            None => (0.0, 0.0),
+        }
     }
 
-    /// `generate_waypoints(distance)`: waypoints every `distance` metres on every driving
-    /// lane of every road.
-    pub fn generate_waypoints(&self, _distance: f64) -> Vec<Waypoint> {
-        Vec::new() // IN PROGRESS
+    /// Lateral position (OpenDRIVE t from the offset reference line) of the lane centre,
+    /// its width, and the d/ds of that t (for the yaw correction).
+    pub(crate) fn lane_lateral(&self, li: &LaneInfo, s: f64) -> (f64, f64, f64) {
+        let road = &self.odr.roads[li.road_index as usize];
+        let si = li.section_index as usize;
+        let lanes = &road.sections[si].lanes;
+        let raw = li.raw_index as usize;
+        let (mut t, mut dt) = (0.0, 0.0);
+        // Sum the lanes between the centre lane and this one.
+        let centre = lanes.partition_point(|l| l.id < 0);
+        if li.lane_id < 0 {
+            for k in (raw + 1)..centre {
+                let (w, dw) = self.raw_width(road, si, k, s);
+                t -= w;
+                dt -= dw;
+            }
+        } else {
+            let start = if centre < lanes.len() && lanes[centre].id == 0 {
+                centre + 1
+            } else {
+                centre
+            };
+            for k in start..raw {
+                let (w, dw) = self.raw_width(road, si, k, s);
+                t += w;
+                dt += dw;
+            }
+        }
+        let (w, dw) = self.raw_width(road, si, raw, s);
+        let sign = if li.lane_id < 0 { -1.0 } else { 1.0 };
+        t += sign * 0.5 * w;
+        dt += sign * 0.5 * dw;
+        (t, w, dt)
+    }
+
+    /// CARLA transform of a lane centre at road s.
+    pub(crate) fn lane_transform(&self, li: &LaneInfo, s: f64) -> (Transform, f64) {
+        let road = &self.odr.roads[li.road_index as usize];
+        let p = road_pose(road, s);
+        let (t, w, dt) = self.lane_lateral(li, s);
+        let dt = dt + p.d_offset;
+        let (sh, ch) = p.hdg.sin_cos();
+        let x = p.x - t * sh;
+        let y = p.y + t * ch;
+        let hdg_deg = p.hdg.to_degrees();
+        let slope_deg = p.slope.to_degrees();
+        // libcarla turns the heading by the lateral drift of the lane centre (dt/ds, taken
+        // as radians) and flips yaw/pitch for lanes driving against s, without normalising.
+        let (yaw, pitch) = if li.lane_id < 0 {
+            (-(hdg_deg + dt.to_degrees()), slope_deg)
+        } else {
+            (180.0 - (hdg_deg + dt.to_degrees()), 360.0 - slope_deg)
+        };
+        let tr = Transform {
+            location: Location::new(x, -y, p.z),
+            rotation: Rotation {
+                pitch,
+                yaw,
+                roll: 0.0,
+            },
+        };
+        (tr, w)
+    }
+
+    /// The road marks that border a lane at s: (outer = own record, inner = the record of
+    /// the neighbour towards the centre lane).
+    pub fn road_marks_at(
+        &self,
+        li: &LaneInfo,
+        s: f64,
+    ) -> (
+        Option<&crate::model::RoadMark>,
+        Option<&crate::model::RoadMark>,
+    ) {
+        let road = &self.odr.roads[li.road_index as usize];
+        let sec = &road.sections[li.section_index as usize];
+        let ds = s - sec.s;
+        let mark = |raw: usize| {
+            let l = &sec.lanes[raw];
+            record_at(&l.road_marks, ds, |m| m.s_offset).map(|i| &l.road_marks[i])
+        };
+        let raw = li.raw_index as usize;
+        let inner_id = if li.lane_id < 0 {
+            li.lane_id + 1
+        } else {
+            li.lane_id - 1
+        };
+        let inner = sec
+            .lanes
+            .binary_search_by_key(&inner_id, |l| l.id)
+            .ok()
+            .and_then(mark);
+        (mark(raw), inner)
+    }
+
+    /// Builds the waypoint of flat lane `lane_index` at road s.
+    pub fn waypoint_on_lane(&self, lane_index: u32, s: f64) -> Waypoint {
+        let li = &self.lanes[lane_index as usize];
+        let (transform, lane_width) = self.lane_transform(li, s);
+        let (outer, inner) = self.road_marks_at(li, s);
+        let kind = |m: Option<&crate::model::RoadMark>| m.map(|m| m.kind).unwrap_or(LaneMarkingType::None);
+        let lane_change = lane_change_of(li.lane_id, outer, inner);
+        Waypoint {
+            road_id: li.road_id,
+            section_id: li.section_index,
+            lane_id: li.lane_id,
+            s,
+            transform,
+            lane_width,
+            is_junction: li.junction_id >= 0,
+            junction_id: li.junction_id,
+            lane_type: li.lane_type,
+            lane_change,
+            left_marking: kind(inner),
+            right_marking: kind(outer),
+            lane_index,
+        }
+    }
+
+    /// Flat index of lane `lane_id` in section `si` of road index `ri`.
+    pub(crate) fn find_lane(&self, ri: usize, si: usize, lane_id: i32) -> Option<u32> {
+        let f = &self.section_first_lane[ri];
+        (f[si]..f[si + 1]).find(|&k| self.lanes[k as usize].lane_id == lane_id)
+    }
+
+    /// `get_waypoint_xodr(road_id, lane_id, s)`: the waypoint on that lane at road s, or
+    /// `None` when the road, the s (outside [0, length)) or the lane at s does not exist.
+    /// As libcarla, s is taken in single precision.
+    pub fn waypoint_xodr(&self, road_id: u32, lane_id: i32, s: f64) -> Option<Waypoint> {
+        let s = s as f32 as f64;
+        let &ri = self.road_by_id.get(&road_id)?;
+        let road = &self.odr.roads[ri as usize];
+        if !(0.0..road.length).contains(&s) || lane_id == 0 {
+            return None;
+        }
+        // At a section boundary libcarla takes the later section when it has the lane.
+        for (si, sec) in road.sections.iter().enumerate().rev() {
+            if sec.s <= s && s <= sec.s_end {
+                if let Some(k) = self.find_lane(ri as usize, si, lane_id) {
+                    return Some(self.waypoint_on_lane(k, s));
+                }
+            }
+        }
+        None
+    }
+
+    fn lane_links(&self, range: (u32, u32)) -> &[u32] {
+        &self.links[range.0 as usize..range.1 as usize]
+    }
+
+    /// The s where a lane begins in its driving direction (libcarla's start-of-lane rule).
+    fn start_of_lane(&self, k: u32) -> f64 {
+        let l = &self.lanes[k as usize];
+        if l.lane_id <= 0 {
+            l.s0 + 10.0 * EPSILON
+        } else {
+            l.s1 - 10.0 * EPSILON
+        }
+    }
+
+    fn end_of_lane(&self, k: u32) -> f64 {
+        let l = &self.lanes[k as usize];
+        if l.lane_id <= 0 {
+            l.s1 - 10.0 * EPSILON
+        } else {
+            l.s0 + 10.0 * EPSILON
+        }
+    }
+
+    /// Waypoints at the start of each lane that follows this one (`GetSuccessors`).
+    pub fn successors(&self, wp: &Waypoint) -> Vec<Waypoint> {
+        let li = &self.lanes[wp.lane_index as usize];
+        self.lane_links(li.next)
+            .iter()
+            .map(|&k| self.waypoint_on_lane(k, self.start_of_lane(k)))
+            .collect()
+    }
+
+    /// Waypoints at the end of each lane that precedes this one (`GetPredecessors`).
+    pub fn predecessors(&self, wp: &Waypoint) -> Vec<Waypoint> {
+        let li = &self.lanes[wp.lane_index as usize];
+        self.lane_links(li.prev)
+            .iter()
+            .map(|&k| self.waypoint_on_lane(k, self.end_of_lane(k)))
+            .collect()
+    }
+
+    fn walk(&self, lane: u32, s: f64, distance: f64, forward: bool, out: &mut Vec<Waypoint>, depth: u32) {
+        let li = &self.lanes[lane as usize];
+        let along = (li.lane_id <= 0) == forward;
+        let remaining = if along { li.s1 - s } else { s - li.s0 };
+        if distance <= remaining {
+            let step = if along { distance } else { -distance };
+            let eps = if along { -EPSILON } else { EPSILON };
+            out.push(self.waypoint_on_lane(lane, s + step + eps));
+            return;
+        }
+        if depth > 10_000 {
+            return; // a cycle of zero-length lanes: stop rather than loop
+        }
+        let links = if forward { li.next } else { li.prev };
+        for &k in self.lane_links(links) {
+            let s2 = if forward {
+                self.start_of_lane(k)
+            } else {
+                self.end_of_lane(k)
+            };
+            self.walk(k, s2, distance - remaining, forward, out, depth + 1);
+        }
     }
 
     /// `waypoint.next(distance)`: the waypoints `distance` ahead in the lane's driving
-    /// direction, following every successor lane (several after a junction entry).
-    pub fn next(&self, _wp: &Waypoint, _distance: f64) -> Vec<Waypoint> {
-        Vec::new() // IN PROGRESS
+    /// direction, following every successor lane (several after a junction entry); empty
+    /// at a dead end.
+    pub fn next(&self, wp: &Waypoint, distance: f64) -> Vec<Waypoint> {
+        let mut out = Vec::new();
+        self.walk(wp.lane_index, wp.s, distance, true, &mut out, 0);
+        out
     }
 
     /// `waypoint.previous(distance)`: as `next`, against the driving direction.
-    pub fn previous(&self, _wp: &Waypoint, _distance: f64) -> Vec<Waypoint> {
-        Vec::new() // IN PROGRESS
+    pub fn previous(&self, wp: &Waypoint, distance: f64) -> Vec<Waypoint> {
+        let mut out = Vec::new();
+        self.walk(wp.lane_index, wp.s, distance, false, &mut out, 0);
+        out
     }
 
-    /// `get_topology()`: (entry, exit) pairs, one per driving lane section and successor.
+    /// `waypoint.next_until_lane_end(distance)`: every `distance` to the end of this lane.
+    pub fn next_until_lane_end(&self, wp: &Waypoint, distance: f64) -> Vec<Waypoint> {
+        let mut out = Vec::new();
+        let mut cur = *wp;
+        loop {
+            let n = self.next(&cur, distance);
+            match n.first() {
+                Some(w) if w.lane_index == wp.lane_index => {
+                    cur = *w;
+                    out.push(cur);
+                }
+                _ => break,
+            }
+        }
+        out
+    }
+
+    /// `generate_waypoints(distance)`: on every road, every `distance` of road s from ~0,
+    /// one waypoint per driving lane present at that s.
+    pub fn generate_waypoints(&self, distance: f64) -> Vec<Waypoint> {
+        let mut out = Vec::new();
+        if !(distance > 0.0) {
+            return out;
+        }
+        for (ri, road) in self.odr.roads.iter().enumerate() {
+            let mut s = EPSILON;
+            let mut si = 0;
+            while s < road.length - EPSILON {
+                while si + 1 < road.sections.len() && road.sections[si + 1].s <= s {
+                    si += 1;
+                }
+                let f = &self.section_first_lane[ri];
+                for k in f[si]..f[si + 1] {
+                    if self.lanes[k as usize].lane_type == LaneType::DRIVING {
+                        out.push(self.waypoint_on_lane(k, s));
+                    }
+                }
+                s += distance;
+            }
+        }
+        out
+    }
+
+    /// `get_topology()`: for every driving lane of every section, (start of the lane,
+    /// start of each successor); a dead end pairs the start with the lane's end.
     pub fn topology(&self) -> Vec<(Waypoint, Waypoint)> {
-        Vec::new() // IN PROGRESS
+        let mut out = Vec::new();
+        for (k, li) in self.lanes.iter().enumerate() {
+            if li.lane_type != LaneType::DRIVING {
+                continue;
+            }
+            let k = k as u32;
+            let entry = self.waypoint_on_lane(k, self.start_of_lane(k));
+            let succ = self.successors(&entry);
+            if succ.is_empty() {
+                let end = if li.lane_id <= 0 { li.s1 } else { li.s0 };
+                out.push((entry, self.waypoint_on_lane(k, end)));
+            } else {
+                out.extend(succ.into_iter().map(|w| (entry, w)));
+            }
+        }
+        out
     }
 
-    /// `get_waypoint(location, project_to_road, lane_type)`: the nearest lane-centre point of
-    /// a lane whose type intersects `lane_type`; with `project_to_road == false` only when the
-    /// location lies inside that lane (within half its width).
-    pub fn get_waypoint(
-        &self,
-        _location: Location,
-        _project_to_road: bool,
-        _lane_type: LaneType,
-    ) -> Option<Waypoint> {
-        None // IN PROGRESS
+    fn neighbour(&self, wp: &Waypoint, lane_id: i32) -> Option<Waypoint> {
+        let li = &self.lanes[wp.lane_index as usize];
+        let k = self.find_lane(li.road_index as usize, li.section_index as usize, lane_id)?;
+        Some(self.waypoint_on_lane(k, wp.s))
     }
 
     /// `waypoint.get_left_lane()`: the lane to the driver's left (across the centre line for
     /// lane +-1, then driving the other way), any type.
-    pub fn left_lane(&self, _wp: &Waypoint) -> Option<Waypoint> {
-        None // IN PROGRESS
+    pub fn left_lane(&self, wp: &Waypoint) -> Option<Waypoint> {
+        let id = if wp.lane_id.abs() == 1 {
+            -wp.lane_id
+        } else if wp.lane_id > 0 {
+            wp.lane_id - 1
+        } else {
+            wp.lane_id + 1
+        };
+        self.neighbour(wp, id)
     }
 
-    /// `waypoint.get_right_lane()`: the lane to the driver's right, any type.
-    pub fn right_lane(&self, _wp: &Waypoint) -> Option<Waypoint> {
-        None // IN PROGRESS
+    /// `waypoint.get_right_lane()`: the lane to the driver's right (outwards), any type.
+    pub fn right_lane(&self, wp: &Waypoint) -> Option<Waypoint> {
+        let id = if wp.lane_id > 0 {
+            wp.lane_id + 1
+        } else {
+            wp.lane_id - 1
+        };
+        self.neighbour(wp, id)
     }
 
     /// Speed limit in m/s at a waypoint (lane `<speed>`, else the road `<type>` record).
-    pub fn speed_limit_mps(&self, _wp: &Waypoint) -> Option<f64> {
-        None // IN PROGRESS
+    pub fn speed_limit_mps(&self, wp: &Waypoint) -> Option<f64> {
+        let li = &self.lanes[wp.lane_index as usize];
+        let road = &self.odr.roads[li.road_index as usize];
+        let lane = &road.sections[li.section_index as usize].lanes[li.raw_index as usize];
+        let ds = wp.s - li.s0;
+        if let Some(i) = record_at(&lane.speeds, ds, |r| r.0) {
+            return Some(lane.speeds[i].1);
+        }
+        let i = record_at(&road.types, wp.s, |t| t.s)?;
+        road.types[..=i].iter().rev().find_map(|t| t.speed_limit_mps)
     }
 
-    /// Traffic lights and stop/yield signs that govern the waypoint's lane, on its road.
-    pub fn signals_for_lane(&self, _wp: &Waypoint) -> Vec<&SignalInfo> {
-        Vec::new() // IN PROGRESS
+    /// Lane borders (inner, outer: towards / away from the centre lane) sampled every
+    /// ~`step` m over the lane's section, CARLA frame: for lane polygons (BEV, renderer).
+    pub fn lane_borders(&self, lane_index: u32, step: f64) -> (Vec<Location>, Vec<Location>) {
+        let li = &self.lanes[lane_index as usize];
+        let road = &self.odr.roads[li.road_index as usize];
+        let len = li.s1 - li.s0;
+        let n = ((len / step.max(0.01)).ceil() as usize).max(1);
+        let (mut inner, mut outer) = (Vec::with_capacity(n + 1), Vec::with_capacity(n + 1));
+        for i in 0..=n {
+            let s = li.s0 + len * i as f64 / n as f64;
+            let p = road_pose(road, s);
+            let (t, w, _) = self.lane_lateral(li, s);
+            let sign = if li.lane_id < 0 { -1.0 } else { 1.0 };
+            let (sh, ch) = p.hdg.sin_cos();
+            for (tt, v) in [(t - sign * 0.5 * w, &mut inner), (t + sign * 0.5 * w, &mut outer)] {
+                v.push(Location::new(p.x - tt * sh, -(p.y + tt * ch), p.z));
+            }
+        }
+        (inner, outer)
     }
 
-    /// Lane borders (left, right in the driver's view) sampled every ~`step` m over the lane's
-    /// section, CARLA frame: for lane polygons (BEV, renderer).
-    pub fn lane_borders(&self, _lane_index: u32, _step: f64) -> (Vec<Location>, Vec<Location>) {
-        (Vec::new(), Vec::new()) // IN PROGRESS
-    }
-
-    /// Bounds of all lanes, CARLA frame.
+    /// Bounds of all lane borders, CARLA frame (sampled every 5 m).
     pub fn bounds(&self) -> MapBounds {
-        MapBounds::default() // IN PROGRESS
+        let mut b = MapBounds {
+            min_x: f64::INFINITY,
+            min_y: f64::INFINITY,
+            max_x: f64::NEG_INFINITY,
+            max_y: f64::NEG_INFINITY,
+        };
+        for k in 0..self.lanes.len() as u32 {
+            let (a, c) = self.lane_borders(k, 5.0);
+            for p in a.iter().chain(c.iter()) {
+                b.min_x = b.min_x.min(p.x);
+                b.min_y = b.min_y.min(p.y);
+                b.max_x = b.max_x.max(p.x);
+                b.max_y = b.max_y.max(p.y);
+            }
+        }
+        b
     }
+}
+
+/// Lane-change permission from the two border marks. Checked against CARLA on the six
+/// towns (which use only "both" and "none"): the outer mark (own record) gates a change to
+/// the driver's right, the inner mark (inner neighbour's record) a change to the left.
+/// "increase"/"decrease" follow OpenDRIVE (towards higher / lower lane id), seen from the
+/// lane's driving direction; a missing record does not forbid.
+pub(crate) fn lane_change_of(
+    lane_id: i32,
+    outer: Option<&crate::model::RoadMark>,
+    inner: Option<&crate::model::RoadMark>,
+) -> LaneChange {
+    let allows = |m: Option<&crate::model::RoadMark>, towards_higher_id: bool| match m
+        .map(|m| m.lane_change.as_str())
+    {
+        None | Some("both") => true,
+        Some("increase") => towards_higher_id,
+        Some("decrease") => !towards_higher_id,
+        Some(_) => false,
+    };
+    // Right lanes: outward is lower id; left lanes: outward is higher id.
+    let outward_higher = lane_id > 0;
+    let right = allows(outer, outward_higher);
+    let left = allows(inner, !outward_higher);
+    LaneChange::from_bits(right as u8 | (left as u8) << 1)
 }

@@ -47,3 +47,8 @@ pub struct SignalInfo {
     /// True for a `<signalReference>` entry.
     pub is_reference: bool,
 }
+
+/// Collects every signal and signal reference of the map. IN PROGRESS.
+pub(crate) fn collect(_map: &crate::map::Map) -> Vec<SignalInfo> {
+    Vec::new()
+}
