@@ -205,6 +205,19 @@ impl Map {
         None
     }
 
+    /// The waypoint on (road, section index, lane) at road s, as a `carla.Waypoint` is
+    /// identified; `None` when that lane does not exist. s is clamped into the section.
+    pub fn waypoint_at(&self, road_id: u32, section_id: u32, lane_id: i32, s: f64) -> Option<Waypoint> {
+        let &ri = self.road_by_id.get(&road_id)?;
+        let road = &self.odr.roads[ri as usize];
+        if section_id as usize >= road.sections.len() {
+            return None;
+        }
+        let k = self.find_lane(ri as usize, section_id as usize, lane_id)?;
+        let l = &self.lanes[k as usize];
+        Some(self.waypoint_on_lane(k, s.clamp(l.s0, l.s1)))
+    }
+
     fn lane_links(&self, range: (u32, u32)) -> &[u32] {
         &self.links[range.0 as usize..range.1 as usize]
     }
@@ -341,8 +354,11 @@ impl Map {
             let entry = self.waypoint_on_lane(k, self.start_of_lane(k));
             let succ = self.successors(&entry);
             if succ.is_empty() {
-                let end = if li.lane_id <= 0 { li.s1 } else { li.s0 };
-                out.push((entry, self.waypoint_on_lane(k, end)));
+                // As libcarla: the end-of-lane s in single precision, looked up like
+                // get_waypoint_xodr (so it may land in a neighbouring section, or nowhere).
+                if let Some(end) = self.waypoint_xodr(li.road_id, li.lane_id, self.end_of_lane(k)) {
+                    out.push((entry, end));
+                }
             } else {
                 out.extend(succ.into_iter().map(|w| (entry, w)));
             }
