@@ -1,0 +1,84 @@
+//! InRouteTest (route deviation): ends the route when the ego is too far from the route.
+
+use crate::route::RoutePath;
+use priboot_map::Location;
+
+/// Points checked beyond the current one.
+pub const WINDOW: usize = 5;
+/// Route deviation when more than this share of the route is driven far from it.
+pub const MAX_ROUTE_PERCENTAGE: f64 = 30.0;
+
+#[derive(Debug, Clone)]
+pub struct InRouteTest {
+    offroad_max_m: f64,
+    offroad_min_m: f64,
+    current_index: usize,
+    out_route_distance: f64,
+    in_safe_route: bool,
+    failed: bool,
+}
+
+impl InRouteTest {
+    /// `offroad_max_m`: 30 in LB2.0, 20 in PRIBOOT's fork; the safe distance is half of it.
+    pub fn new(offroad_max_m: f64) -> Self {
+        InRouteTest {
+            offroad_max_m,
+            offroad_min_m: offroad_max_m / 2.0,
+            current_index: 0,
+            out_route_distance: 0.0,
+            in_safe_route: true,
+            failed: false,
+        }
+    }
+
+    /// Returns true on the tick the ego deviates.
+    pub fn update(&mut self, route: &RoutePath, loc: &Location) -> bool {
+        if self.failed {
+            return false;
+        }
+        let end = (self.current_index + WINDOW + 1).min(route.len());
+        let mut shortest = f64::INFINITY;
+        let mut closest = None;
+        for i in self.current_index..end {
+            let r = route.location(i);
+            let d = ((loc.x - r.x).powi(2) + (loc.y - r.y).powi(2)).sqrt();
+            if d <= shortest {
+                closest = Some(i);
+                shortest = d;
+            }
+        }
+        let Some(closest) = closest else { return false };
+        if shortest == f64::INFINITY {
+            return false;
+        }
+        let mut off_route = true;
+        if shortest < self.offroad_max_m {
+            off_route = false;
+            self.in_safe_route = shortest < self.offroad_min_m;
+        }
+        if closest != self.current_index {
+            let new_dist = route.accum_m(closest) - route.accum_m(self.current_index);
+            if !self.in_safe_route {
+                self.out_route_distance += new_dist;
+                let pct = 100.0 * self.out_route_distance / route.length_m();
+                if pct > MAX_ROUTE_PERCENTAGE {
+                    off_route = true;
+                }
+            }
+            self.current_index = closest;
+        }
+        if off_route {
+            self.failed = true;
+        }
+        off_route
+    }
+
+    pub fn failed(&self) -> bool {
+        self.failed
+    }
+
+    /// Route metres advanced while farther than the safe distance.
+    pub fn out_route_distance_m(&self) -> f64 {
+        self.out_route_distance
+    }
+}

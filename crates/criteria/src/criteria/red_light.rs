@@ -1,0 +1,148 @@
+//! RunningRedLightTest: the ego's tail crosses a red light's stop line.
+
+use crate::geom::{dot, rotate_yaw, segments_intersect_2d};
+use crate::input::LightState;
+use crate::network::RoadNetwork;
+use crate::signals::TrafficLightSpec;
+use priboot_map::{LaneType, Location, Transform, Waypoint};
+
+/// Only lights whose trigger-volume centre is this close are checked.
+pub const DISTANCE_LIGHT_M: f64 = 15.0;
+/// Walking limit when advancing stop waypoints to the junction (a ring road has none).
+const MAX_ADVANCE_STEPS: usize = 10_000;
+
+/// A light with its precomputed area centre and stop waypoints.
+#[derive(Debug, Clone)]
+pub struct PreparedLight {
+    pub spec: TrafficLightSpec,
+    pub centre: Location,
+    pub stop_waypoints: Vec<Waypoint>,
+}
+
+/// scenario_runner's `get_traffic_light_waypoints`: sample the trigger box along its x axis
+/// (−0.9..0.9 of the extent, every metre, rotated by the actor's yaw), map the samples to
+/// lane waypoints (consecutive duplicates removed), and walk each forward in 0.5 m steps to
+/// the last waypoint before the junction.
+pub fn prepare_light(spec: &TrafficLightSpec, net: &dyn RoadNetwork) -> PreparedLight {
+    let centre = spec.trigger_centre();
+    let ext = spec.trigger.extent;
+    let start = -0.9 * ext.x;
+    let stop = 0.9 * ext.x;
+    // numpy.arange(start, stop, 1.0): ceil((stop - start) / step) values.
+    let n = ((stop - start) / 1.0).ceil().max(0.0) as usize;
+    let mut initial: Vec<Waypoint> = Vec::new();
+    for k in 0..n {
+        let x = start + k as f64;
+        let (dx, dy) = rotate_yaw(x, 0.0, spec.transform.rotation.yaw);
+        let pt = Location::new(centre.x + dx, centre.y + dy, centre.z);
+        if let Some(wp) = net.waypoint(&pt, LaneType::DRIVING) {
+            let dup = initial
+                .last()
+                .is_some_and(|l| l.road_id == wp.road_id && l.lane_id == wp.lane_id);
+            if !dup {
+                initial.push(wp);
+            }
+        }
+    }
+    let stop_waypoints = initial
+        .into_iter()
+        .map(|mut wp| {
+            let mut steps = 0;
+            while !wp.is_junction && steps < MAX_ADVANCE_STEPS {
+                match net.next(&wp, 0.5) {
+                    Some(n) if !n.is_junction => wp = n,
+                    _ => break,
+                }
+                steps += 1;
+            }
+            wp
+        })
+        .collect();
+    PreparedLight {
+        spec: spec.clone(),
+        centre,
+        stop_waypoints,
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct RunningRedLightTest {
+    lights: Vec<PreparedLight>,
+    last_red_light_id: Option<u64>,
+}
+
+impl RunningRedLightTest {
+    pub fn new(lights: Vec<PreparedLight>) -> Self {
+        RunningRedLightTest {
+            lights,
+            last_red_light_id: None,
+        }
+    }
+
+    pub fn lights(&self) -> &[PreparedLight] {
+        &self.lights
+    }
+
+    /// Returns the indices (into [`Self::lights`]) of lights run this tick.
+    pub fn update(
+        &mut self,
+        ego: &Transform,
+        extent_x: f64,
+        states: &[(u64, LightState)],
+        net: &dyn RoadNetwork,
+    ) -> Vec<usize> {
+        let mut run = Vec::new();
+        let loc = ego.location;
+        let yaw = ego.rotation.yaw;
+        let (cx, cy) = rotate_yaw(-0.8 * extent_x, 0.0, yaw);
+        let tail_close = (loc.x + cx, loc.y + cy);
+        let (fx, fy) = rotate_yaw(-extent_x - 1.0, 0.0, yaw);
+        let tail_far = Location::new(loc.x + fx, loc.y + fy, loc.z);
+        let ego_fwd = ego.forward();
+        let mut tail_wp: Option<Option<Waypoint>> = None;
+        for (li, light) in self.lights.iter().enumerate() {
+            let id = light.spec.id;
+            if self.last_red_light_id == Some(id) {
+                continue;
+            }
+            if light.centre.distance(&loc) > DISTANCE_LIGHT_M {
+                continue;
+            }
+            let red = states
+                .iter()
+                .find(|(sid, _)| *sid == id)
+                .is_some_and(|(_, s)| *s == LightState::Red);
+            if !red {
+                continue;
+            }
+            let Some(tail) =
+                *tail_wp.get_or_insert_with(|| net.waypoint(&tail_far, LaneType::DRIVING))
+            else {
+                continue;
+            };
+            for wp in &light.stop_waypoints {
+                if tail.road_id != wp.road_id
+                    || tail.lane_id != wp.lane_id
+                    || dot(&ego_fwd, &wp.transform.forward()) <= 0.0
+                {
+                    continue;
+                }
+                let wl = wp.location();
+                let half = 0.6 * wp.lane_width;
+                let (lx, ly) = rotate_yaw(half, 0.0, wp.transform.rotation.yaw + 90.0);
+                let (rx, ry) = rotate_yaw(half, 0.0, wp.transform.rotation.yaw - 90.0);
+                if segments_intersect_2d(
+                    tail_close,
+                    (tail_far.x, tail_far.y),
+                    (wl.x + lx, wl.y + ly),
+                    (wl.x + rx, wl.y + ry),
+                ) {
+                    run.push(li);
+                    self.last_red_light_id = Some(id);
+                    break;
+                }
+            }
+        }
+        run
+    }
+}

@@ -1,0 +1,682 @@
+//! `RouteCriteria`: every LB2.0 route criterion, ticked together, and the route's record.
+
+use crate::config::CriteriaConfig;
+use crate::criteria::actor_blocked::ActorBlockedTest;
+use crate::criteria::collision::CollisionTest;
+use crate::criteria::in_route::InRouteTest;
+use crate::criteria::min_speed::MinimumSpeedRouteTest;
+use crate::criteria::outside_route_lanes::OutsideRouteLanesTest;
+use crate::criteria::red_light::{prepare_light, RunningRedLightTest};
+use crate::criteria::route_completion::RouteCompletionTest;
+use crate::criteria::route_timeout::RouteTimeout;
+use crate::criteria::scenario_timeout::ScenarioTimeoutTest;
+use crate::criteria::stop_sign::RunningStopTest;
+use crate::criteria::yield_emergency::YieldToEmergencyVehicleTest;
+use crate::error::CriteriaError;
+use crate::event::{msg_loc, Infraction};
+use crate::geom::horizontal_speed;
+use crate::input::{LightState, ScenarioHook, TickInput};
+use crate::network::{MapNetwork, RoadNetwork};
+use crate::route::RoutePath;
+use crate::signals::{signals_from_map, MapSignals, StopSignSpec, TrafficLightSpec, TriggerVolume};
+use priboot_map::{LaneType, Location, Map, Transform};
+use priboot_scoring::messages::{self, round_to};
+use priboot_scoring::results::{InfractionLists, RouteMeta, RouteRecord, RouteScores};
+use priboot_scoring::{Event, InfractionKind};
+use std::collections::HashSet;
+
+/// Why the route ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum EndReason {
+    /// RouteCompletionTest succeeded (RC 100).
+    Completed,
+    /// InRouteTest failed.
+    RouteDeviation,
+    /// ActorBlockedTest failed.
+    AgentBlocked,
+    /// The route's time budget ran out.
+    RouteTimeout,
+}
+
+/// The stop sign the BEV draws (tracked by RunningStopTest and not yet respected).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StopZone {
+    pub id: u64,
+    pub transform: Transform,
+    pub trigger: TriggerVolume,
+}
+
+/// PRIBOOT's privileged traffic-light input (its modified RunningRedLightTest): the light
+/// whose zone the ego is in and its colour.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LightZone {
+    pub id: u64,
+    pub state: LightState,
+}
+
+/// What one tick decided.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TickOutcome {
+    /// Events raised this tick (the outside-route-lanes event appears once, when created).
+    pub events: Vec<Infraction>,
+    /// Set on the tick the route ends (and on every call after it).
+    pub ended: Option<EndReason>,
+    /// Route completion so far, percent (2 decimals; 100 when completed).
+    pub route_completion: f64,
+    pub active_stop_zone: Option<StopZone>,
+    pub traffic_light_zone: Option<LightZone>,
+}
+
+/// The evaluator-level failures LB2.0 writes into a record's status.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum EvaluatorFailure {
+    SimulationCrashed,
+    SensorsInvalid,
+    AgentSetupFailed,
+    AgentCrashed,
+    /// Any other text (Bench2Drive writes "TickRuntime").
+    Other(String),
+}
+
+impl EvaluatorFailure {
+    pub fn message(&self) -> &str {
+        match self {
+            EvaluatorFailure::SimulationCrashed => "Simulation crashed",
+            EvaluatorFailure::SensorsInvalid => "Agent's sensors were invalid",
+            EvaluatorFailure::AgentSetupFailed => "Agent couldn't be set up",
+            EvaluatorFailure::AgentCrashed => "Agent crashed",
+            EvaluatorFailure::Other(s) => s,
+        }
+    }
+}
+
+/// What the evaluator knows beyond the criteria, for the record.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunMeta {
+    /// `RouteScenario_<id>_rep<k>`.
+    pub route_id: String,
+    /// Position of the route in the evaluation.
+    pub index: i64,
+    pub duration_game_s: f64,
+    pub duration_system_s: f64,
+    pub failure: Option<EvaluatorFailure>,
+}
+
+impl RunMeta {
+    pub fn new(
+        route_id: impl Into<String>,
+        index: i64,
+        duration_game_s: f64,
+        duration_system_s: f64,
+    ) -> Self {
+        RunMeta {
+            route_id: route_id.into(),
+            index,
+            duration_game_s,
+            duration_system_s,
+            failure: None,
+        }
+    }
+}
+
+/// The referee of one route.
+pub struct RouteCriteria<N: RoadNetwork> {
+    net: N,
+    route: RoutePath,
+    config: CriteriaConfig,
+    traffic_lights: Vec<TrafficLightSpec>,
+    rc: RouteCompletionTest,
+    outside: OutsideRouteLanesTest,
+    collision: CollisionTest,
+    red: RunningRedLightTest,
+    stop: RunningStopTest,
+    min_speed: MinimumSpeedRouteTest,
+    in_route: InRouteTest,
+    blocked: ActorBlockedTest,
+    timeout: RouteTimeout,
+    yields: Vec<YieldToEmergencyVehicleTest>,
+    scenario_timeouts: Vec<ScenarioTimeoutTest>,
+    /// Events in the Leaderboard's criteria order, per criterion.
+    collision_events: Vec<Infraction>,
+    red_events: Vec<Infraction>,
+    stop_events: Vec<Infraction>,
+    min_speed_events: Vec<Infraction>,
+    deviation_events: Vec<Infraction>,
+    blocked_events: Vec<Infraction>,
+    scenario_events: Vec<Infraction>,
+    ended: Option<EndReason>,
+    last_time_s: f64,
+}
+
+impl<'m> RouteCriteria<MapNetwork<'m>> {
+    /// Criteria for `route` on `map`, with traffic lights and stop signs built from the map's
+    /// signals ([`signals_from_map`]).
+    pub fn new(
+        map: &'m Map,
+        route: &[Transform],
+        config: CriteriaConfig,
+    ) -> Result<Self, CriteriaError> {
+        let MapSignals {
+            traffic_lights,
+            stop_signs,
+            ..
+        } = signals_from_map(map);
+        Self::with_network(
+            MapNetwork::new(map),
+            route,
+            config,
+            traffic_lights,
+            stop_signs,
+        )
+    }
+}
+
+impl<N: RoadNetwork> RouteCriteria<N> {
+    /// Criteria over any road network, with the given lights and stop signs.
+    pub fn with_network(
+        net: N,
+        route: &[Transform],
+        config: CriteriaConfig,
+        traffic_lights: Vec<TrafficLightSpec>,
+        stop_signs: Vec<StopSignSpec>,
+    ) -> Result<Self, CriteriaError> {
+        let route = RoutePath::new(route)?;
+        for (kind, list) in [
+            ("traffic light", &traffic_lights),
+            ("stop sign", &stop_signs),
+        ] {
+            let mut seen = HashSet::new();
+            if let Some(a) = list.iter().find(|a| !seen.insert(a.id)) {
+                return Err(CriteriaError::DuplicateSignalId { kind, id: a.id });
+            }
+        }
+        let lights = traffic_lights
+            .iter()
+            .map(|l| prepare_light(l, &net))
+            .collect();
+        Ok(RouteCriteria {
+            rc: RouteCompletionTest::new(),
+            outside: OutsideRouteLanesTest::new(),
+            collision: CollisionTest::new(),
+            red: RunningRedLightTest::new(lights),
+            stop: RunningStopTest::new(&stop_signs),
+            min_speed: MinimumSpeedRouteTest::new(
+                &route,
+                config.min_speed_checkpoints,
+                config.min_speed_log_all,
+            ),
+            in_route: InRouteTest::new(config.offroad_max_m),
+            blocked: ActorBlockedTest::new(
+                config.blocked_min_speed_mps,
+                config.blocked_max_time_s,
+                config.blocked_switch,
+            ),
+            timeout: RouteTimeout::new(),
+            yields: Vec::new(),
+            scenario_timeouts: Vec::new(),
+            collision_events: Vec::new(),
+            red_events: Vec::new(),
+            stop_events: Vec::new(),
+            min_speed_events: Vec::new(),
+            deviation_events: Vec::new(),
+            blocked_events: Vec::new(),
+            scenario_events: Vec::new(),
+            ended: None,
+            last_time_s: 0.0,
+            net,
+            route,
+            config,
+            traffic_lights,
+        })
+    }
+
+    pub fn config(&self) -> &CriteriaConfig {
+        &self.config
+    }
+
+    pub fn route(&self) -> &RoutePath {
+        &self.route
+    }
+
+    pub fn network(&self) -> &N {
+        &self.net
+    }
+
+    /// The traffic lights (ids to report states for), in the order given.
+    pub fn traffic_lights(&self) -> &[TrafficLightSpec] {
+        &self.traffic_lights
+    }
+
+    pub fn stop_signs(&self) -> impl Iterator<Item = &StopSignSpec> {
+        self.stop.stops().iter().map(|s| &s.spec)
+    }
+
+    /// `meta.route_length`: the dense route's 3-D length, rounded to 3 decimals.
+    pub fn route_length_m(&self) -> f64 {
+        self.route.lb_route_length()
+    }
+
+    pub fn route_completion(&self) -> f64 {
+        self.rc.route_completion()
+    }
+
+    pub fn ended(&self) -> Option<EndReason> {
+        self.ended
+    }
+
+    /// (metres, percent of the completed route) driven outside the route lanes so far.
+    pub fn outside_route_lanes(&self) -> Option<(f64, f64)> {
+        self.outside.event()
+    }
+
+    /// Seconds the ego has been below the blocked test's speed (0 while paused).
+    pub fn blocked_time_s(&self) -> f64 {
+        self.blocked.blocked_time_s(self.last_time_s)
+    }
+
+    /// The route's time budget so far, seconds.
+    pub fn route_timeout_budget_s(&self) -> f64 {
+        self.timeout.budget_s()
+    }
+
+    /// One 20 Hz step: feed what the world did, get the events and whether the route ended.
+    /// After the route ended, calls change nothing.
+    pub fn tick(&mut self, input: &TickInput<'_>) -> TickOutcome {
+        let mut events = Vec::new();
+        if self.ended.is_some() {
+            return self.outcome(events, input);
+        }
+        let t = input.game_time_s;
+        self.last_time_s = t;
+        let ego = &input.ego_transform;
+        let loc = ego.location;
+        let speed = horizontal_speed(&input.ego_velocity);
+
+        // Scenario hooks (blackboard messages: the last one of a tick wins).
+        let mut wrong_dir_switch = None;
+        let mut blocked_switch = None;
+        for hook in input.hooks {
+            match *hook {
+                ScenarioHook::SwitchWrongDirectionTest(v) => wrong_dir_switch = Some(v),
+                ScenarioHook::SwitchActorBlockedTest(v) => blocked_switch = Some(v),
+                ScenarioHook::YieldTestStart { scenario } => {
+                    if !self.yields.iter().any(|y| y.scenario == scenario) {
+                        self.yields.push(YieldToEmergencyVehicleTest::new(scenario));
+                    }
+                }
+                ScenarioHook::EmergencyVehicle {
+                    scenario,
+                    transform,
+                } => {
+                    if let Some(y) = self.yields.iter_mut().find(|y| y.scenario == scenario) {
+                        y.update(&loc, &transform);
+                    }
+                }
+                ScenarioHook::YieldTestStop { scenario } => {
+                    if let Some(i) = self.yields.iter().position(|y| y.scenario == scenario) {
+                        if self.yields.remove(i).terminate() {
+                            events.push(
+                                self.scenario_event(InfractionKind::YieldToEmergencyVehicle, t),
+                            );
+                        }
+                    }
+                }
+                ScenarioHook::ScenarioTimeoutTestStart { scenario } => {
+                    if !self
+                        .scenario_timeouts
+                        .iter()
+                        .any(|s| s.scenario == scenario)
+                    {
+                        self.scenario_timeouts
+                            .push(ScenarioTimeoutTest::new(scenario));
+                    }
+                }
+                ScenarioHook::ScenarioTimeoutFired { scenario } => {
+                    if let Some(s) = self
+                        .scenario_timeouts
+                        .iter_mut()
+                        .find(|s| s.scenario == scenario)
+                    {
+                        s.fire();
+                    }
+                }
+                ScenarioHook::ScenarioTimeoutTestStop { scenario } => {
+                    if let Some(i) = self
+                        .scenario_timeouts
+                        .iter()
+                        .position(|s| s.scenario == scenario)
+                    {
+                        if self.scenario_timeouts.remove(i).terminate() {
+                            events.push(self.scenario_event(InfractionKind::ScenarioTimeout, t));
+                        }
+                    }
+                }
+            }
+        }
+
+        // The collision sensor's callbacks arrive before the criteria tick.
+        for c in input.collisions {
+            if let Some(kind) = self.collision.on_collision(c, &loc, speed, t) {
+                let e = Infraction {
+                    kind,
+                    message: messages::collision(c.other_type_id, c.other_id, msg_loc(&loc)),
+                    percentage: None,
+                    location: Some(loc),
+                    game_time_s: t,
+                };
+                self.collision_events.push(e.clone());
+                events.push(e);
+            }
+        }
+
+        let driving = self.net.waypoint(&loc, LaneType::DRIVING);
+        // The parking lane only matters when it is at least as near as the driving one.
+        let parking = match &driving {
+            Some(d) => {
+                self.net
+                    .waypoint_within(&loc, LaneType::PARKING, loc.distance(&d.location()))
+            }
+            None => self.net.waypoint(&loc, LaneType::PARKING),
+        };
+
+        // The route criteria, in the Leaderboard's order.
+        let completed = self.rc.update(&self.route, &loc);
+        let created = self.outside.update(
+            &self.route,
+            &loc,
+            ego.rotation.yaw,
+            driving.as_ref(),
+            parking.as_ref(),
+            wrong_dir_switch,
+        );
+        if created {
+            events.push(self.outside_event(t));
+        }
+        self.collision.update(&loc, t);
+        for li in self
+            .red
+            .update(ego, input.ego_extent.x, input.traffic_lights, &self.net)
+        {
+            let light = &self.red.lights()[li].spec;
+            let l = light.transform.location;
+            let e = Infraction {
+                kind: InfractionKind::RedLight,
+                message: messages::red_light(light.id, msg_loc(&l)),
+                percentage: None,
+                location: Some(l),
+                game_time_s: t,
+            };
+            self.red_events.push(e.clone());
+            events.push(e);
+        }
+        if let Some(si) =
+            self.stop
+                .update(ego, &input.ego_velocity, speed, driving.as_ref(), &self.net)
+        {
+            let stop = &self.stop.stops()[si].spec;
+            let l = stop.transform.location;
+            let e = Infraction {
+                kind: InfractionKind::StopSign,
+                message: messages::stop_sign(stop.id, msg_loc(&l)),
+                percentage: None,
+                location: Some(l),
+                game_time_s: t,
+            };
+            self.stop_events.push(e.clone());
+            events.push(e);
+        }
+        if let Some(p) =
+            self.min_speed
+                .update(&self.route, &loc, speed, input.background_speeds_mps)
+        {
+            let e = min_speed_event(p, t);
+            self.min_speed_events.push(e.clone());
+            events.push(e);
+        }
+        let mut reasons = Vec::new();
+        if self.in_route.update(&self.route, &loc) {
+            let e = Infraction {
+                kind: InfractionKind::RouteDeviation,
+                message: messages::route_deviation(msg_loc(&loc)),
+                percentage: None,
+                location: Some(loc),
+                game_time_s: t,
+            };
+            self.deviation_events.push(e.clone());
+            events.push(e);
+            reasons.push(EndReason::RouteDeviation);
+        }
+        if self.blocked.update(t, speed, blocked_switch) {
+            let e = Infraction {
+                kind: InfractionKind::AgentBlocked,
+                message: messages::agent_blocked(msg_loc(&loc)),
+                percentage: None,
+                location: Some(loc),
+                game_time_s: t,
+            };
+            self.blocked_events.push(e.clone());
+            events.push(e);
+            reasons.push(EndReason::AgentBlocked);
+        }
+        if self
+            .timeout
+            .update(&self.route, &loc, input.ego_speed_limit_kmh, t)
+        {
+            events.push(Infraction {
+                kind: InfractionKind::RouteTimeout,
+                message: messages::ROUTE_TIMEOUT.to_string(),
+                percentage: None,
+                location: Some(loc),
+                game_time_s: t,
+            });
+            reasons.push(EndReason::RouteTimeout);
+        }
+        // The status the record will show: completion wins, then the last failure message
+        // the Leaderboard would write (timeout first, then deviation, then blocked).
+        self.ended = if completed {
+            Some(EndReason::Completed)
+        } else {
+            [
+                EndReason::AgentBlocked,
+                EndReason::RouteDeviation,
+                EndReason::RouteTimeout,
+            ]
+            .into_iter()
+            .find(|r| reasons.contains(r))
+        };
+        self.outcome(events, input)
+    }
+
+    fn outcome(&self, events: Vec<Infraction>, input: &TickInput<'_>) -> TickOutcome {
+        TickOutcome {
+            events,
+            ended: self.ended,
+            route_completion: self.rc.route_completion(),
+            active_stop_zone: self.stop.active_zone().map(|s| StopZone {
+                id: s.id,
+                transform: s.transform,
+                trigger: s.trigger,
+            }),
+            traffic_light_zone: if self.ended.is_some() {
+                None
+            } else {
+                self.light_zone(input)
+            },
+        }
+    }
+
+    /// PRIBOOT's `check_tl_state`: the first light whose area centre is within 5 m and one of
+    /// whose stop waypoints shares road and lane with the waypoint under the ego's tail
+    /// (ego − (extent.x + 1 m) along its heading), facing the same way.
+    fn light_zone(&self, input: &TickInput<'_>) -> Option<LightZone> {
+        const ZONE_DISTANCE_M: f64 = 5.0;
+        let ego = &input.ego_transform;
+        let loc = ego.location;
+        let mut near = self
+            .red
+            .lights()
+            .iter()
+            .filter(|l| l.centre.distance(&loc) <= ZONE_DISTANCE_M)
+            .peekable();
+        near.peek()?;
+        let f = ego.forward();
+        let back = input.ego_extent.x + 1.0;
+        let tail = Location::new(loc.x - back * f.x, loc.y - back * f.y, loc.z - back * f.z);
+        let tail_wp = self.net.waypoint(&tail, LaneType::DRIVING)?;
+        for light in near {
+            let hit = light.stop_waypoints.iter().any(|wp| {
+                wp.road_id == tail_wp.road_id
+                    && wp.lane_id == tail_wp.lane_id
+                    && crate::geom::dot(&f, &wp.transform.forward()) > 0.0
+            });
+            if hit {
+                let state = input
+                    .traffic_lights
+                    .iter()
+                    .find(|(id, _)| *id == light.spec.id)
+                    .map(|(_, s)| *s)
+                    .unwrap_or(LightState::Unknown);
+                let state = match state {
+                    LightState::Red | LightState::Yellow => state,
+                    _ => LightState::Green,
+                };
+                return Some(LightZone {
+                    id: light.spec.id,
+                    state,
+                });
+            }
+        }
+        None
+    }
+
+    fn scenario_event(&mut self, kind: InfractionKind, t: f64) -> Infraction {
+        let message = match kind {
+            InfractionKind::ScenarioTimeout => messages::SCENARIO_TIMEOUT,
+            _ => messages::YIELD_TO_EMERGENCY_VEHICLE,
+        };
+        let e = Infraction {
+            kind,
+            message: message.to_string(),
+            percentage: None,
+            location: None,
+            game_time_s: t,
+        };
+        self.scenario_events.push(e.clone());
+        e
+    }
+
+    fn outside_event(&self, t: f64) -> Infraction {
+        let (m, p) = self.outside.event().unwrap_or((0.0, 0.0));
+        Infraction {
+            kind: InfractionKind::OutsideRouteLanes,
+            message: messages::outside_route_lanes(m, p),
+            percentage: Some(p),
+            location: None,
+            game_time_s: t,
+        }
+    }
+
+    /// Ends the route (terminating every criterion as the Leaderboard does) and writes its
+    /// record: infraction lists, scores (through `priboot-scoring`'s penalties), status,
+    /// `num_infractions` and meta.
+    pub fn finish(mut self, meta: RunMeta) -> RouteRecord {
+        let t = self.last_time_s;
+        for p in self
+            .min_speed
+            .terminate(&self.route, self.config.min_speed_final_evaluations)
+        {
+            let e = min_speed_event(p, t);
+            self.min_speed_events.push(e);
+        }
+        for y in std::mem::take(&mut self.yields) {
+            if y.terminate() {
+                self.scenario_event(InfractionKind::YieldToEmergencyVehicle, t);
+            }
+        }
+        for s in std::mem::take(&mut self.scenario_timeouts) {
+            if s.terminate() {
+                self.scenario_event(InfractionKind::ScenarioTimeout, t);
+            }
+        }
+        let mut lists = InfractionLists::default();
+        let mut scored: Vec<Event> = Vec::new();
+        let mut failure = meta.failure.as_ref().map(|f| f.message().to_string());
+        if self.timeout.timed_out() {
+            lists
+                .route_timeout
+                .push(messages::ROUTE_TIMEOUT.to_string());
+            failure = Some("Agent timed out".to_string());
+        }
+        let outside = self.outside.event().map(|_| self.outside_event(t));
+        let ordered = outside
+            .iter()
+            .chain(&self.collision_events)
+            .chain(&self.red_events)
+            .chain(&self.stop_events)
+            .chain(&self.min_speed_events)
+            .chain(&self.deviation_events)
+            .chain(&self.blocked_events)
+            .chain(&self.scenario_events);
+        for e in ordered {
+            lists.get_mut(e.kind).push(e.message.clone());
+            match e.kind {
+                InfractionKind::RouteDeviation => {
+                    failure = Some("Agent deviated from the route".into())
+                }
+                InfractionKind::AgentBlocked => failure = Some("Agent got blocked".into()),
+                _ => {}
+            }
+            scored.push(Event {
+                kind: e.kind,
+                percentage: e.percentage,
+            });
+        }
+        let rc = self.rc.route_completion();
+        let ip = self.config.penalty.infraction_penalty(&scored);
+        let num_infractions = lists.total();
+        let status = if rc >= 100.0 {
+            if num_infractions > 0 {
+                "Completed"
+            } else {
+                "Perfect"
+            }
+            .to_string()
+        } else {
+            match failure {
+                Some(f) => format!("Failed - {f}"),
+                None => "Failed".to_string(),
+            }
+        };
+        RouteRecord {
+            index: Some(meta.index),
+            route_id: meta.route_id,
+            scenario_name: None,
+            weather_id: None,
+            save_name: None,
+            status,
+            num_infractions,
+            infractions: lists,
+            scores: RouteScores {
+                score_route: round_to(rc, 6),
+                score_penalty: round_to(ip, 6),
+                score_composed: round_to((rc * ip).max(0.0), 6),
+            },
+            meta: RouteMeta {
+                route_length: self.route.lb_route_length(),
+                duration_game: round_to(meta.duration_game_s, 3),
+                duration_system: round_to(meta.duration_system_s, 3),
+            },
+            town_name: None,
+        }
+    }
+}
+
+fn min_speed_event(p: f64, t: f64) -> Infraction {
+    Infraction {
+        kind: InfractionKind::MinSpeed,
+        message: messages::min_speed(p),
+        percentage: Some(p),
+        location: None,
+        game_time_s: t,
+    }
+}
