@@ -1,0 +1,291 @@
+//! The static layers (road, lane markings) as vector geometry, built once per map and culled
+//! per frame with an R-tree. Memory grows with the vector map (a few tens of bytes per metre
+//! of lane), never with the town's area: there is no raster of the town.
+//!
+//! Construction follows the original's cache builder: driving lanes sampled along their
+//! driving direction, borders at +-lane_width/2 along the waypoint's right vector; road
+//! polygons filled with the 5 px outline (0.25 m) added on each side; markings by road-mark
+//! type (solid, broken = 1 m dash every 3 m, double lines 0.5 m further out), none inside
+//! junctions.
+
+use priboot_map::{LaneMarkingType, LaneType, Map};
+use rstar::primitives::{GeomWithData, Rectangle};
+use rstar::{RTree, AABB};
+
+/// Sampling step along lanes, metres (the original walks 0.05 m; lanes here are smooth
+/// curves, and 0.5 m chords deviate < 1.3 cm from a 10 m radius arc).
+const STEP_M: f64 = 0.5;
+/// Samples per road / solid-line polygon (20 m of lane): the culling granularity.
+const CHUNK: usize = 40;
+/// The original fills the road polygon and also strokes its outline 5 px wide.
+const ROAD_OUTLINE_M: f64 = 0.25;
+/// Lane markings are 1 px polylines: a 0.1 m strip.
+const MARK_HALF_M: f64 = 0.05;
+/// Second line of double markings, further out.
+const DOUBLE_GAP_M: f64 = 0.5;
+/// Broken lines: 20 points of 0.05 m drawn, 40 skipped.
+const DASH_M: f64 = 0.95;
+const DASH_PERIOD_M: f64 = 3.0;
+/// Vertices closer than this to the chord of their neighbours are dropped (0.2 px).
+const SIMPLIFY_TOL_M: f64 = 0.02;
+
+type Entry = GeomWithData<Rectangle<[f32; 2]>, u32>;
+
+/// A polygon: a range of `StaticLayers::points`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PolyRef {
+    pub start: u32,
+    pub len: u32,
+}
+
+/// Road and lane-marking polygons of one map, world frame (CARLA), with spatial indices.
+pub struct StaticLayers {
+    pub(crate) points: Vec<[f32; 2]>,
+    pub(crate) road: Vec<PolyRef>,
+    pub(crate) marks: Vec<PolyRef>,
+    road_index: RTree<Entry>,
+    mark_index: RTree<Entry>,
+}
+
+/// One lane sample: centre, right vector, width.
+#[derive(Clone, Copy)]
+struct Sample {
+    x: f64,
+    y: f64,
+    rx: f64,
+    ry: f64,
+    w: f64,
+    left: LaneMarkingType,
+    right: LaneMarkingType,
+}
+
+impl Sample {
+    fn at(&self, off: f64) -> [f64; 2] {
+        [self.x + off * self.rx, self.y + off * self.ry]
+    }
+}
+
+/// Lines a marking type draws: (extra offset outwards, broken).
+fn lines_of(kind: LaneMarkingType) -> &'static [(f64, bool)] {
+    match kind {
+        LaneMarkingType::Solid => &[(0.0, false)],
+        LaneMarkingType::Broken => &[(0.0, true)],
+        LaneMarkingType::SolidBroken => &[(0.0, true), (DOUBLE_GAP_M, false)],
+        LaneMarkingType::BrokenSolid => &[(0.0, false), (DOUBLE_GAP_M, true)],
+        LaneMarkingType::BrokenBroken => &[(0.0, true), (DOUBLE_GAP_M, true)],
+        LaneMarkingType::SolidSolid => &[(0.0, false), (DOUBLE_GAP_M, false)],
+        _ => &[],
+    }
+}
+
+/// Greedy polyline simplification: keeps a vertex when skipping it would move the line by
+/// more than `tol`.
+fn simplify(pts: &[[f64; 2]], tol: f64, out: &mut Vec<[f64; 2]>) {
+    let n = pts.len();
+    if n <= 2 {
+        out.extend_from_slice(pts);
+        return;
+    }
+    out.push(pts[0]);
+    let mut anchor = 0;
+    let mut j = 2;
+    while j < n {
+        let (a, b) = (pts[anchor], pts[j]);
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let len = dx.hypot(dy).max(1e-9);
+        let ok = pts[anchor + 1..j]
+            .iter()
+            .all(|p| ((p[0] - a[0]) * dy - (p[1] - a[1]) * dx).abs() / len <= tol);
+        if !ok {
+            anchor = j - 1;
+            out.push(pts[anchor]);
+        }
+        j += 1;
+    }
+    out.push(pts[n - 1]);
+}
+
+struct Builder {
+    points: Vec<[f32; 2]>,
+    scratch_a: Vec<[f64; 2]>,
+    scratch_b: Vec<[f64; 2]>,
+    simp: Vec<[f64; 2]>,
+}
+
+impl Builder {
+    /// Adds the strip between offsets `lo` and `hi` (along the right vector) over `samples`
+    /// as one polygon; returns it.
+    fn strip(&mut self, samples: &[Sample], lo: impl Fn(&Sample) -> f64, hi: impl Fn(&Sample) -> f64) -> PolyRef {
+        self.scratch_a.clear();
+        self.scratch_b.clear();
+        for s in samples {
+            self.scratch_a.push(s.at(lo(s)));
+            self.scratch_b.push(s.at(hi(s)));
+        }
+        let start = self.points.len() as u32;
+        self.simp.clear();
+        simplify(&self.scratch_a, SIMPLIFY_TOL_M, &mut self.simp);
+        self.points
+            .extend(self.simp.iter().map(|p| [p[0] as f32, p[1] as f32]));
+        self.simp.clear();
+        simplify(&self.scratch_b, SIMPLIFY_TOL_M, &mut self.simp);
+        self.points
+            .extend(self.simp.iter().rev().map(|p| [p[0] as f32, p[1] as f32]));
+        PolyRef {
+            start,
+            len: self.points.len() as u32 - start,
+        }
+    }
+}
+
+fn sample(map: &Map, lane: u32, s: f64) -> Sample {
+    let wp = map.waypoint_on_lane(lane, s);
+    let (sy, cy) = wp.transform.rotation.yaw.to_radians().sin_cos();
+    Sample {
+        x: wp.transform.location.x,
+        y: wp.transform.location.y,
+        rx: -sy,
+        ry: cy,
+        w: wp.lane_width,
+        left: wp.left_marking,
+        right: wp.right_marking,
+    }
+}
+
+fn index(points: &[[f32; 2]], polys: &[PolyRef]) -> RTree<Entry> {
+    let entries = polys
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let pts = &points[p.start as usize..(p.start + p.len) as usize];
+            let mut lo = [f32::INFINITY; 2];
+            let mut hi = [f32::NEG_INFINITY; 2];
+            for q in pts {
+                lo = [lo[0].min(q[0]), lo[1].min(q[1])];
+                hi = [hi[0].max(q[0]), hi[1].max(q[1])];
+            }
+            GeomWithData::new(Rectangle::from_corners(lo, hi), i as u32)
+        })
+        .collect();
+    RTree::bulk_load(entries)
+}
+
+impl StaticLayers {
+    /// Builds the road and marking geometry of every driving lane of `map`.
+    pub fn build(map: &Map) -> StaticLayers {
+        let mut b = Builder {
+            points: Vec::new(),
+            scratch_a: Vec::new(),
+            scratch_b: Vec::new(),
+            simp: Vec::new(),
+        };
+        let mut road = Vec::new();
+        let mut marks = Vec::new();
+        let mut samples: Vec<Sample> = Vec::new();
+        for (k, li) in map.lanes().iter().enumerate() {
+            if li.lane_type != LaneType::DRIVING || !(li.s1 > li.s0) {
+                continue;
+            }
+            let k = k as u32;
+            let len = li.s1 - li.s0;
+            // s of a driving-direction distance d from the lane's start.
+            let s_of = |d: f64| {
+                if li.lane_id < 0 {
+                    li.s0 + d
+                } else {
+                    li.s1 - d
+                }
+            };
+            let n = ((len / STEP_M).ceil() as usize).max(1);
+            samples.clear();
+            samples.extend((0..=n).map(|i| sample(map, k, s_of(len * i as f64 / n as f64))));
+            // Road: overlapping chunks (one step) so coverage rendering has no seams.
+            let mut i = 0;
+            while i < n {
+                let j = (i + CHUNK).min(n);
+                let pad = |s: &Sample| 0.5 * s.w + ROAD_OUTLINE_M;
+                road.push(b.strip(&samples[i..=j], |s| -pad(s), pad));
+                i = if j < n { j - 1 } else { j };
+            }
+            if li.junction_id >= 0 {
+                continue; // render_lanes_on_junctions = False
+            }
+            for side in [-1.0f64, 1.0] {
+                let kind_of = |s: &Sample| if side < 0.0 { s.left } else { s.right };
+                let mut a = 0;
+                while a <= n {
+                    let kind = kind_of(&samples[a]);
+                    let mut e = a;
+                    while e < n && kind_of(&samples[e + 1]) == kind {
+                        e += 1;
+                    }
+                    for &(extra, broken) in lines_of(kind) {
+                        let centre = move |s: &Sample| side * (0.5 * s.w + extra);
+                        let lo = move |s: &Sample| centre(s) - MARK_HALF_M;
+                        let hi = move |s: &Sample| centre(s) + MARK_HALF_M;
+                        if broken {
+                            let d_a = len * a as f64 / n as f64;
+                            let d_e = len * e as f64 / n as f64;
+                            let mut d = d_a;
+                            while d < d_e {
+                                let d1 = (d + DASH_M).min(d_e);
+                                let dash: Vec<Sample> = [d, 0.5 * (d + d1), d1]
+                                    .iter()
+                                    .map(|&dd| sample(map, k, s_of(dd)))
+                                    .collect();
+                                marks.push(b.strip(&dash, lo, hi));
+                                d += DASH_PERIOD_M;
+                            }
+                        } else {
+                            let mut i = a;
+                            while i < e {
+                                let j = (i + CHUNK).min(e);
+                                marks.push(b.strip(&samples[i..=j], lo, hi));
+                                i = j;
+                            }
+                        }
+                    }
+                    a = e + 1;
+                }
+            }
+        }
+        let road_index = index(&b.points, &road);
+        let mark_index = index(&b.points, &marks);
+        StaticLayers {
+            points: b.points,
+            road,
+            marks,
+            road_index,
+            mark_index,
+        }
+    }
+
+    /// Polygons of (road, markings) whose boxes meet the world box `lo..hi`.
+    pub(crate) fn query<'a>(&'a self, lo: [f64; 2], hi: [f64; 2]) -> (impl Iterator<Item = PolyRef> + 'a, impl Iterator<Item = PolyRef> + 'a) {
+        let env = AABB::from_corners([lo[0] as f32, lo[1] as f32], [hi[0] as f32, hi[1] as f32]);
+        let road = self
+            .road_index
+            .locate_in_envelope_intersecting(env)
+            .map(move |e| self.road[e.data as usize]);
+        let marks = self
+            .mark_index
+            .locate_in_envelope_intersecting(env)
+            .map(move |e| self.marks[e.data as usize]);
+        (road, marks)
+    }
+
+    pub(crate) fn poly(&self, p: PolyRef) -> &[[f32; 2]] {
+        &self.points[p.start as usize..(p.start + p.len) as usize]
+    }
+
+    /// Number of (road, marking) polygons and vertices.
+    pub fn counts(&self) -> (usize, usize, usize) {
+        (self.road.len(), self.marks.len(), self.points.len())
+    }
+
+    /// Approximate heap bytes held (vertices, polygon tables, index entries).
+    pub fn heap_bytes(&self) -> usize {
+        let polys = self.road.len() + self.marks.len();
+        self.points.capacity() * 8 + polys * (8 + std::mem::size_of::<Entry>() + 16)
+    }
+}
