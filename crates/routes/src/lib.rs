@@ -2,29 +2,28 @@
 //!
 //! - [`read_route_file`] / [`parse_route_file`]: the XML as typed [`RouteFile`] data.
 //! - [`catalogue`]: the scenario types route files use, with their families.
+//! - [`RoutePlanner`]: keypoints → [`DenseRoute`] as CARLA's GlobalRoutePlanner and the
+//!   Leaderboard's `interpolate_trajectory` make it, on any [`RoadNetwork`] (e.g. a
+//!   `priboot_map::Map`); [`DenseRoute::leaderboard_route_length_m`] is `meta.route_length`.
 
 pub mod catalogue;
+mod dense;
 mod error;
 mod model;
+mod network;
 mod parse;
+mod planner;
 
 pub use catalogue::{scenario_type, ScenarioFamily, ScenarioOrigin, ScenarioType, SCENARIO_TYPES};
+pub use dense::{
+    DenseRoute, RoadOption, RoutePoint, EGO_SPAWN_LIFT_M, SCENARIO_ANGLE_THRESHOLD_DEG,
+    SCENARIO_DIST_THRESHOLD_M,
+};
 pub use error::RouteFileError;
 pub use model::{
     Param, ParamValue, Route, RouteFile, ScenarioConfig, TriggerPoint, WeatherKeyframe,
 };
+pub use network::RoadNetwork;
 pub use parse::{parse_route_file, read_route_file};
-
-/// A point in CARLA's world frame, metres.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Location {
-    pub x: f64,
-    pub y: f64,
-    pub z: f64,
-}
-
-impl Location {
-    pub const fn new(x: f64, y: f64, z: f64) -> Self {
-        Location { x, y, z }
-    }
-}
+pub use planner::{PlanError, RoutePlanner, RESOLUTION_M};
+pub use priboot_map::Location;
