@@ -408,6 +408,66 @@ impl Map {
         road.types[..=i].iter().rev().find_map(|t| t.speed_limit_mps)
     }
 
+    /// libcarla's straight-lane test: the section lies inside one `line` primitive and no
+    /// lane-offset or elevation record has a quadratic or cubic term.
+    pub(crate) fn lane_is_straight(&self, li: &LaneInfo) -> bool {
+        let road = &self.odr.roads[li.road_index as usize];
+        let Some(gi) = record_at(&road.plan_view, li.s0, |g| g.s) else {
+            return false;
+        };
+        let g = &road.plan_view[gi];
+        g.is_line()
+            && li.s0 >= g.s
+            && li.s1 <= g.s + g.length
+            && road.lane_offsets.iter().all(|c| c.is_zero_above_linear())
+            && road.elevation.iter().all(|c| c.is_zero_above_linear())
+    }
+
+    /// `get_waypoint(location, project_to_road, lane_type)`: the lane-centre point of the
+    /// nearest lane whose type intersects `lane_type`, found as libcarla does (nearest chord
+    /// of its segment R-tree, then the along-chord distance walked on the lane). With
+    /// `project_to_road == false`, `None` unless the location lies within half the lane
+    /// width (2-D) of that point.
+    pub fn get_waypoint(
+        &self,
+        location: Location,
+        project_to_road: bool,
+        lane_type: LaneType,
+    ) -> Option<Waypoint> {
+        let seg = self.index.nearest(&location, lane_type)?;
+        let k = seg.lane;
+        let li = &self.lanes[k as usize];
+        // Where two chords are equally near (outside a bend, at their shared end) libcarla's
+        // tree answers from either; so do we: the answer s may then differ by up to a chord.
+        let delta = seg.along_2d(&location);
+        let right = li.lane_id < 0;
+        let final_s = if right { seg.s_start + delta } else { seg.s_start - delta };
+        let s = if (right && final_s >= seg.s_end) || (!right && final_s <= seg.s_end) {
+            seg.s_end
+        } else if delta <= 0.0 {
+            seg.s_start
+        } else if right {
+            seg.s_start + delta - EPSILON
+        } else {
+            seg.s_start - delta + EPSILON
+        };
+        let wp = self.waypoint_on_lane(k, s);
+        if !project_to_road && wp.location().distance_2d(&location) >= 0.5 * wp.lane_width {
+            return None;
+        }
+        Some(wp)
+    }
+
+    /// The (s_start, s_end) chords the spatial index holds for one lane (diagnostics).
+    pub fn index_chords(&self, lane_index: u32) -> Vec<(f64, f64)> {
+        self.index.chords_of(lane_index)
+    }
+
+    /// Number of chords in the spatial index (for diagnostics and benchmarks).
+    pub fn index_segments(&self) -> usize {
+        self.index.len()
+    }
+
     /// Lane borders (inner, outer: towards / away from the centre lane) sampled every
     /// ~`step` m over the lane's section, CARLA frame: for lane polygons (BEV, renderer).
     pub fn lane_borders(&self, lane_index: u32, step: f64) -> (Vec<Location>, Vec<Location>) {

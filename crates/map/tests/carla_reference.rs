@@ -280,3 +280,64 @@ fn topology_matches_carla() {
         assert_eq!(topo.len(), rows.recs.len());
     }
 }
+
+#[test]
+fn get_waypoint_matches_carla() {
+    use priboot_map::{LaneType, Location};
+    let kinds: [(&str, bool, LaneType); 4] = [
+        ("drv_", true, LaneType::DRIVING),
+        ("any_noproj_", false, LaneType::ANY),
+        ("side_", true, LaneType::SIDEWALK),
+        ("park_", true, LaneType::PARKING),
+    ];
+    for (town, map_path, dir) in towns() {
+        let map = Map::from_file(&map_path).unwrap();
+        let rows = read_csv(&dir.join(format!("{town}_queries.csv")));
+        for (p, project, lt) in kinds {
+            let (mut same, mut n, mut resid, mut shown) = (0usize, 0usize, Vec::new(), 0);
+            for r in rows.rows() {
+                let q = Location::new(f(&r, "qx"), f(&r, "qy"), f(&r, "qz"));
+                let got = map.get_waypoint(q, project, lt);
+                let want = r.g(&format!("{p}road_id"));
+                n += 1;
+                let ok = match &got {
+                    None => want.is_empty(),
+                    Some(w) => {
+                        !want.is_empty()
+                            && w.road_id.to_string() == want
+                            && w.lane_id.to_string() == r.g(&format!("{p}lane_id"))
+                    }
+                };
+                if ok {
+                    same += 1;
+                    if let Some(w) = &got {
+                        let d = dist_row(w, &r, p);
+                        if d > 0.1 && shown < 3 && std::env::var("PRIBOOT_TEST_VERBOSE").is_ok() {
+                            shown += 1;
+                            eprintln!("{town} {p}: q=({},{},{}) residual {d:.3}: ours {} carla {}", r.g("qx"), r.g("qy"), r.g("qz"), key_of(w), key_row(&r, p));
+                        }
+                        resid.push(d);
+                    }
+                } else if shown < 3 {
+                    shown += 1;
+                    eprintln!(
+                        "{town} {p}: q=({},{},{}) ours {:?} carla {}",
+                        r.g("qx"), r.g("qy"), r.g("qz"),
+                        got.map(|w| key_of(&w)),
+                        if want.is_empty() { "None".to_string() } else { key_row(&r, p) }
+                    );
+                }
+            }
+            let frac = same as f64 / n as f64;
+            let (p99, max) = (pct(&mut resid, 0.99), pct(&mut resid, 1.0));
+            println!(
+                "{town}: get_waypoint {p:12} same (road, lane) {frac:.4} of {n}; position vs CARLA when same: p99 {p99:.4} m max {max:.4} m"
+            );
+            // The bar is on the driving and the any-lane answers; sidewalk and parking
+            // answers far from any such lane can hinge on exact ties between coincident
+            // lane ends (Town07 parking: two ends 1e-6 m apart), where CARLA picks either.
+            let bar = if p == "drv_" || p == "any_noproj_" { 0.99 } else { 0.9 };
+            assert!(frac >= bar, "{town} {p}: same on {frac}");
+        }
+    }
+}
