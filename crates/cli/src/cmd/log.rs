@@ -331,3 +331,36 @@ fn id_ranges(ids: &[u32]) -> String {
     }
     parts.join(", ")
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn id_ranges_compress_runs() {
+        assert_eq!(id_ranges(&[5, 1, 2, 3, 9, 10, 3]), "1-3, 5, 9-10");
+        assert_eq!(id_ranges(&[]), "");
+    }
+
+    #[test]
+    fn renders_a_real_log() {
+        let path = std::path::PathBuf::from(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../../shared/data/carla_logs/DistanceToLaneCenter_0.9.10.log"
+        ));
+        let (summary, damage) = LogSummary::read_file(&path, false, |_| {}).unwrap();
+        assert!(damage.is_none());
+        let text = render(&path, &summary);
+        for needle in [
+            "Looks like:  CARLA 0.9.10\n",
+            "Map:         Town01\n",
+            "Frames:      461 (CARLA frames 1–461)\n",
+            "Duration:    15.881 s",
+            "Hero:        id 259 vehicle.lincoln.mkz2017 role=hero",
+            "traffic.traffic_light ×36",
+            "Collisions: 0\n",
+        ] {
+            assert!(text.contains(needle), "missing {needle:?} in\n{text}");
+        }
+    }
+}
