@@ -119,3 +119,46 @@ impl VersionEvidence {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn frame_with(ids: &[u8], wheel_bytes: Option<u32>) -> Frame {
+        let mut f = Frame::default();
+        for &id in ids {
+            f.packet_counts.bump(id);
+        }
+        if let Some(b) = wheel_bytes {
+            f.physics_controls.push(crate::types::PhysicsControl {
+                actor_id: 1,
+                max_rpm: 0.0,
+                mass_kg: 0.0,
+                drag_coefficient: 0.0,
+                center_of_mass_m: Default::default(),
+                forward_gears: 0,
+                wheels: 4,
+                wheel_record_bytes: b,
+            });
+        }
+        f
+    }
+
+    fn guess(ids: &[u8], wheels: Option<u32>) -> String {
+        let mut e = VersionEvidence::default();
+        e.observe(&frame_with(ids, wheels));
+        e.guess().range()
+    }
+
+    #[test]
+    fn ranges_from_ids_and_wheel_layout() {
+        assert_eq!(guess(&[0, 1, 6, 15], Some(36)), "0.9.10");
+        assert_eq!(guess(&[0, 1, 6, 15], Some(48)), "0.9.11–0.9.14");
+        assert_eq!(guess(&[0, 1, 6], None), "0.9.10–0.9.14");
+        assert_eq!(guess(&[0, 1, 20, 21], Some(48)), "0.9.14 or later");
+        assert_eq!(guess(&[0, 1, 20, 22], None), "0.9.15 or later");
+        assert_eq!(guess(&[0, 1, 77], None), "0.9.15 or later");
+        // Conflicting evidence keeps the lower bound from the ids.
+        assert_eq!(guess(&[0, 1, 22], Some(36)), "0.9.15");
+    }
+}
