@@ -132,7 +132,7 @@ pub(crate) fn decode(id: PacketId, payload: &[u8], frame: &mut Frame) -> Result<
         PacketId::AnimWalker => fixed(payload, 8, &mut frame.walker_animations, |c| {
             Some(WalkerAnimation {
                 actor_id: c.u32()?,
-                speed_raw: c.f32()?,
+                speed_mps: c.f32()? / 100.0,
             })
         })?,
         PacketId::VehicleLight => fixed(payload, 8, &mut frame.vehicle_lights, |c| {

@@ -197,9 +197,8 @@ pub struct VehicleControl {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WalkerAnimation {
     pub actor_id: u32,
-    /// The walker controller's speed as recorded (UE units; no walker in the sample logs to
-    /// confirm the unit, so it is passed through unconverted).
-    pub speed_raw: f32,
+    /// The walker controller's speed (UE's `FWalkerControl` keeps cm/s; converted here).
+    pub speed_mps: f32,
 }
 
 /// Vehicle light bit flags, CARLA's `carla.VehicleLightState`.

@@ -48,7 +48,7 @@ pub struct ActorState {
     pub traffic_light_times: Option<TrafficLightTime>,
     pub lights: Option<VehicleLightFlags>,
     pub control: Option<VehicleControl>,
-    pub walker_speed_raw: Option<f32>,
+    pub walker_speed_mps: Option<f32>,
     /// CARLA frame id and seconds of the spawn (or of the first frame, for actors present
     /// when the recording started).
     pub spawn_frame: u64,
@@ -118,7 +118,7 @@ impl WorldState {
                     traffic_light_times: None,
                     lights: None,
                     control: None,
-                    walker_speed_raw: None,
+                    walker_speed_mps: None,
                     spawn_frame: frame.id,
                     spawn_elapsed_s: frame.elapsed_s,
                 },
@@ -151,7 +151,7 @@ impl WorldState {
         }
         for w in &frame.walker_animations {
             if let Some(a) = self.actors.get_mut(&w.actor_id) {
-                a.walker_speed_raw = Some(w.speed_raw);
+                a.walker_speed_mps = Some(w.speed_mps);
             }
         }
         for l in &frame.vehicle_lights {

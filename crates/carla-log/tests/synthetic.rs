@@ -94,6 +94,9 @@ fn sample() -> Vec<u8> {
     ));
     w.packet(2, &records(2, &adds));
     w.packet(6, &records(1, &position(10, [100.0, -250.0, 30.0], 90.0)));
+    let mut walk = 11u32.to_le_bytes().to_vec();
+    walk.extend(f32s(&[140.0])); // cm/s, as UE's walker control keeps it
+    w.packet(9, &records(1, &walk));
     w.frame_end();
 
     w.frame_start(2, 0.05, 0.05);
