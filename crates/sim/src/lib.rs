@@ -1,1 +1,21 @@
-//! priboot-sim: the closed-loop simulator (work in progress).
+//! `priboot-sim`: a closed-loop driving simulator at CARLA's 20 Hz, and the Leaderboard 2.0
+//! route runner on top of it.
+//!
+//! - [`World`]: ego (kinematic bicycle, CARLA controls), background vehicles (IDM along lane
+//!   polylines, lights, stop signs, junction yielding), pedestrians, traffic-light groups,
+//!   static props, ego collision events; seeded and deterministic. [`World::snapshot`] gives
+//!   the [`priboot_snapshot::WorldSnapshot`] the BEV and agents read.
+//! - [`LaneGraph`]: lane-centre polylines built once per map (the step never queries the map).
+
+pub mod blueprints;
+pub mod ego;
+pub mod geom;
+pub mod lanes;
+pub mod signals;
+pub mod traffic;
+pub mod walkers;
+pub mod world;
+
+pub use ego::{Control, EgoState, VehicleParams};
+pub use lanes::{LaneGraph, LanePath, LanePosition};
+pub use world::{CollisionEvent, MapContext, StepReport, World, WorldConfig, DT_S, EGO_ID};

@@ -1,0 +1,644 @@
+//! The world: a fixed 20 Hz step of the ego, background vehicles, pedestrians, traffic
+//! lights and static props, with ego collision detection. Seeded and deterministic.
+
+use crate::blueprints::{LIGHT_POLE_EXTENT, LIGHT_POLE_TYPE, PROPS, VEHICLES, WALKER_EXTENT, WALKER_IDS};
+use crate::ego::{Control, EgoState, VehicleParams};
+use crate::geom::Obb;
+use crate::lanes::{LaneGraph, LanePosition};
+use crate::signals::Signals;
+use crate::traffic::{self, Advance, Conflicts, CrossingWalker, EgoView, Occupancy, Occupant, Vehicle, EGO_SLOT};
+use crate::walkers::{self, SidewalkSlots, Walker, WalkerMode};
+use priboot_map::{LaneType, Map, Transform};
+use priboot_snapshot::{ActorClass, ActorState, Pose, TrafficLightSnapshot, Vec3, WorldSnapshot};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::sync::Arc;
+
+/// The fixed step, seconds (the Leaderboard's 20 FPS).
+pub const DT_S: f64 = 0.05;
+/// Id of the ego actor.
+pub const EGO_ID: u64 = 1;
+
+/// World parameters.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WorldConfig {
+    pub seed: u64,
+    /// Background vehicles kept alive.
+    pub vehicles: usize,
+    /// Pedestrians kept alive.
+    pub walkers: usize,
+    /// Static props beside sidewalks.
+    pub props: usize,
+    /// Keep traffic within this distance of the ego (respawning what drifts away), as the
+    /// Leaderboard's BackgroundActivity does; `None` spreads it over the whole map.
+    pub radius_m: Option<f64>,
+    pub ego: VehicleParams,
+}
+
+impl Default for WorldConfig {
+    fn default() -> Self {
+        WorldConfig {
+            seed: 0,
+            vehicles: 40,
+            walkers: 30,
+            props: 20,
+            radius_m: Some(120.0),
+            ego: VehicleParams::MKZ_2020,
+        }
+    }
+}
+
+/// A collision of the ego with another actor, as `sensor.other.collision` reports it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CollisionEvent {
+    pub frame: u64,
+    /// The other actor's id (0 for static layout).
+    pub other_id: u64,
+    pub other_type_id: String,
+    /// Where the ego was (CARLA reports the ego's location in the leaderboard message).
+    pub location: [f64; 3],
+    /// The other actor's location.
+    pub other_location: [f64; 3],
+}
+
+/// A static prop or layout object.
+#[derive(Clone, Debug)]
+pub struct StaticObject {
+    pub id: u64,
+    pub type_id: String,
+    pub pose: [f64; 4],
+    pub extent: [f64; 3],
+}
+
+/// What one step produced.
+#[derive(Clone, Debug, Default)]
+pub struct StepReport {
+    pub collisions: Vec<CollisionEvent>,
+}
+
+/// The map data a world needs, built once per map and shared by every world on it.
+#[derive(Debug)]
+pub struct MapContext {
+    pub map: Arc<Map>,
+    pub graph: LaneGraph,
+    /// Spawn slots for vehicles: (path, arc length), every 8 m of non-junction lane.
+    pub vehicle_slots: Vec<(u32, f64, f64, f64)>,
+    pub sidewalk_slots: SidewalkSlots,
+}
+
+impl MapContext {
+    pub fn new(map: Arc<Map>) -> MapContext {
+        let graph = LaneGraph::build(&map);
+        let mut vehicle_slots = Vec::new();
+        for (pi, p) in graph.paths.iter().enumerate() {
+            if p.lane_type != LaneType::DRIVING || p.is_junction() || p.length < 8.0 {
+                continue;
+            }
+            let mut d = 4.0;
+            while d < p.length - 4.0 {
+                let (pt, _, _) = p.pose_at(d, 0);
+                vehicle_slots.push((pi as u32, d, pt[0], pt[1]));
+                d += 8.0;
+            }
+        }
+        let sidewalk_slots = SidewalkSlots::build(&graph, 5.0);
+        MapContext {
+            map,
+            graph,
+            vehicle_slots,
+            sidewalk_slots,
+        }
+    }
+}
+
+/// The simulated world.
+pub struct World {
+    ctx: Arc<MapContext>,
+    cfg: WorldConfig,
+    rng: ChaCha8Rng,
+    frame: u64,
+    time_s: f64,
+    ego: EgoState,
+    ego_lane: Option<LanePosition>,
+    signals: Signals,
+    vehicles: Vec<Vehicle>,
+    walkers: Vec<Walker>,
+    statics: Vec<StaticObject>,
+    next_id: u64,
+    occupancy: Occupancy,
+    conflicts: Conflicts,
+    crossing: Vec<CrossingWalker>,
+    report: StepReport,
+}
+
+impl World {
+    /// A world on `ctx` with the ego at `ego_spawn` (the Leaderboard lifts it 0.5 m; here the
+    /// ego stays on the ground) and traffic spawned around it.
+    pub fn new(ctx: Arc<MapContext>, cfg: WorldConfig, ego_spawn: Transform) -> World {
+        let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+        let signals = {
+            let r = &mut rng;
+            Signals::build(&ctx.map, &ctx.graph, || r.gen::<f64>())
+        };
+        let l = ego_spawn.location;
+        let ego = EgoState::at(l.x, l.y, l.z, ego_spawn.rotation.yaw);
+        let n_paths = ctx.graph.paths.len();
+        let mut w = World {
+            ctx,
+            cfg,
+            rng,
+            frame: 0,
+            time_s: 0.0,
+            ego,
+            ego_lane: None,
+            signals,
+            vehicles: Vec::new(),
+            walkers: Vec::new(),
+            statics: Vec::new(),
+            next_id: 1000,
+            occupancy: Occupancy::new(n_paths),
+            conflicts: Conflicts::default(),
+            crossing: Vec::new(),
+            report: StepReport::default(),
+        };
+        w.locate_ego();
+        w.spawn_statics();
+        for _ in 0..w.cfg.vehicles {
+            w.spawn_vehicle(8.0);
+        }
+        for _ in 0..w.cfg.walkers {
+            w.spawn_walker(3.0);
+        }
+        w
+    }
+
+    pub fn frame(&self) -> u64 {
+        self.frame
+    }
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+    pub fn ego(&self) -> &EgoState {
+        &self.ego
+    }
+    pub fn ego_params(&self) -> &VehicleParams {
+        &self.cfg.ego
+    }
+    pub fn map(&self) -> &Map {
+        &self.ctx.map
+    }
+    pub fn context(&self) -> &Arc<MapContext> {
+        &self.ctx
+    }
+    pub fn graph(&self) -> &LaneGraph {
+        &self.ctx.graph
+    }
+    pub fn signals(&self) -> &Signals {
+        &self.signals
+    }
+    pub fn vehicles(&self) -> &[Vehicle] {
+        &self.vehicles
+    }
+    pub fn walkers(&self) -> &[Walker] {
+        &self.walkers
+    }
+    pub fn statics(&self) -> &[StaticObject] {
+        &self.statics
+    }
+    /// The ego's lane position (nearest driving lane in its direction), if on a road.
+    pub fn ego_lane(&self) -> Option<LanePosition> {
+        self.ego_lane
+    }
+    pub fn ego_obb(&self) -> Obb {
+        let e = self.cfg.ego.extent;
+        Obb::new(self.ego.x, self.ego.y, self.ego.yaw_deg, e[0], e[1])
+    }
+
+    /// Moves the ego (a teleport: speed kept). For tests and scripted agents.
+    pub fn set_ego_pose(&mut self, x: f64, y: f64, z: f64, yaw_deg: f64) {
+        self.ego.x = x;
+        self.ego.y = y;
+        self.ego.z = z;
+        self.ego.yaw_deg = yaw_deg;
+        self.locate_ego();
+    }
+
+    /// Removes every background actor (an empty world around the ego).
+    pub fn clear_traffic(&mut self) {
+        self.vehicles.clear();
+        self.walkers.clear();
+        self.statics.retain(|s| s.type_id == LIGHT_POLE_TYPE);
+    }
+
+    /// Advances the world by one 50 ms step with the ego driven by `control`.
+    pub fn step(&mut self, control: Control) -> &StepReport {
+        self.report.collisions.clear();
+        let dt = DT_S;
+        let before = self.ego;
+        self.ego.step(&self.cfg.ego, control, dt);
+        self.locate_ego();
+        self.time_s += dt;
+        self.frame += 1;
+        self.signals.update(self.time_s);
+        self.update_walkers(dt);
+        self.update_vehicles(dt);
+        self.detect_collisions(&before);
+        if self.frame % 20 == 0 {
+            self.recycle_far_actors();
+        }
+        &self.report
+    }
+
+    fn locate_ego(&mut self) {
+        let g = &self.ctx.graph;
+        self.ego_lane = g.locate(self.ego.x, self.ego.y, Some(self.ego.yaw_deg), LaneType::DRIVING, 4.0);
+        if let Some(lp) = self.ego_lane {
+            let (pt, _, _) = g.path(lp.path).pose_at(lp.d, lp.seg);
+            self.ego.z = pt[2];
+        }
+    }
+
+    fn update_walkers(&mut self, dt: f64) {
+        let g = &self.ctx.graph;
+        self.crossing.clear();
+        let mut respawn = Vec::new();
+        for (i, w) in self.walkers.iter_mut().enumerate() {
+            if !walkers::update_walker(g, &self.ctx.sidewalk_slots, w, self.time_s, dt, &mut self.rng) {
+                respawn.push(i);
+            } else if w.is_crossing() {
+                self.crossing.push(CrossingWalker {
+                    x: w.pose[0],
+                    y: w.pose[1],
+                });
+            }
+        }
+        for i in respawn.into_iter().rev() {
+            self.walkers.swap_remove(i);
+            self.spawn_walker(25.0);
+        }
+    }
+
+    fn update_vehicles(&mut self, dt: f64) {
+        let g = &self.ctx.graph;
+        self.occupancy.clear();
+        for (i, v) in self.vehicles.iter().enumerate() {
+            self.occupancy.push(
+                v.path,
+                Occupant {
+                    d: v.d,
+                    half_length: v.half_length(),
+                    speed_mps: v.speed_mps,
+                    who: i as u32,
+                },
+            );
+        }
+        if let Some(lp) = self.ego_lane {
+            self.occupancy.push(
+                lp.path,
+                Occupant {
+                    d: lp.d,
+                    half_length: self.cfg.ego.extent[0],
+                    speed_mps: self.ego.speed_mps.max(0.0),
+                    who: EGO_SLOT,
+                },
+            );
+        }
+        let ctx = traffic::TrafficCtx {
+            graph: g,
+            signals: &self.signals,
+            ego: Some(EgoView {
+                obb: Obb::new(self.ego.x, self.ego.y, self.ego.yaw_deg, self.cfg.ego.extent[0], self.cfg.ego.extent[1]),
+            }),
+            walkers: &self.crossing,
+            dt,
+        };
+        let mut dead = Vec::new();
+        for (i, v) in self.vehicles.iter_mut().enumerate() {
+            let r = traffic::update_vehicle(&ctx, &mut self.occupancy, &mut self.conflicts, v, i as u32, &mut self.rng);
+            if r == Advance::DeadEnd {
+                dead.push(i);
+            }
+        }
+        for i in dead.into_iter().rev() {
+            self.vehicles.swap_remove(i);
+            self.spawn_vehicle(30.0);
+        }
+    }
+
+    /// Ego collisions: oriented-box overlap with every actor near it (circle broad phase).
+    /// A vehicle or prop is solid (the ego is put back and stops); a pedestrian is knocked
+    /// down.
+    fn detect_collisions(&mut self, before: &EgoState) {
+        let ego = self.ego_obb();
+        let loc = [self.ego.x, self.ego.y, self.ego.z];
+        let mut solid = false;
+        for v in &self.vehicles {
+            if v.obb().overlaps(&ego) {
+                solid = true;
+                self.report.collisions.push(CollisionEvent {
+                    frame: self.frame,
+                    other_id: v.id,
+                    other_type_id: VEHICLES[v.blueprint].type_id.to_string(),
+                    location: loc,
+                    other_location: [v.pose[0], v.pose[1], v.pose[2]],
+                });
+            }
+        }
+        let now = self.time_s;
+        for w in &mut self.walkers {
+            if matches!(w.mode, WalkerMode::Down { .. }) {
+                continue;
+            }
+            if w.obb().overlaps(&ego) {
+                self.report.collisions.push(CollisionEvent {
+                    frame: self.frame,
+                    other_id: w.id,
+                    other_type_id: WALKER_IDS[w.blueprint].to_string(),
+                    location: loc,
+                    other_location: [w.pose[0], w.pose[1], w.pose[2]],
+                });
+                w.mode = WalkerMode::Down { since_s: now };
+                w.velocity = [0.0, 0.0];
+            }
+        }
+        for s in &self.statics {
+            let dx = s.pose[0] - ego.cx;
+            let dy = s.pose[1] - ego.cy;
+            if dx * dx + dy * dy > 100.0 {
+                continue;
+            }
+            if Obb::new(s.pose[0], s.pose[1], s.pose[3], s.extent[0], s.extent[1]).overlaps(&ego) {
+                solid = true;
+                self.report.collisions.push(CollisionEvent {
+                    frame: self.frame,
+                    other_id: s.id,
+                    other_type_id: s.type_id.clone(),
+                    location: loc,
+                    other_location: [s.pose[0], s.pose[1], s.pose[2]],
+                });
+            }
+        }
+        if solid {
+            let (x, y, yaw) = (before.x, before.y, before.yaw_deg);
+            self.ego.x = x;
+            self.ego.y = y;
+            self.ego.yaw_deg = yaw;
+            self.ego.speed_mps = 0.0;
+            self.locate_ego();
+        }
+    }
+
+    fn spawn_statics(&mut self) {
+        for l in &self.signals.lights {
+            self.statics.push(StaticObject {
+                id: l.id,
+                type_id: LIGHT_POLE_TYPE.to_string(),
+                pose: [l.pole[0], l.pole[1], l.pole[2], 0.0],
+                extent: LIGHT_POLE_EXTENT,
+            });
+        }
+        let ctx = Arc::clone(&self.ctx);
+        let slots = &ctx.sidewalk_slots.slots;
+        if slots.is_empty() {
+            return;
+        }
+        for _ in 0..self.cfg.props {
+            for _try in 0..20 {
+                let (p, d, x, y) = slots[self.rng.gen_range(0..slots.len())];
+                if !self.within_radius(x, y, 2.0) {
+                    continue;
+                }
+                let path = self.ctx.graph.path(p);
+                if path.is_junction() {
+                    continue;
+                }
+                let (pt, yaw, _) = path.pose_at(d, 0);
+                let (kind, ext) = PROPS[self.rng.gen_range(0..PROPS.len())];
+                // At the outer edge of the sidewalk, clear of the road.
+                let off = (0.5 * path.width - ext[1]).max(0.0);
+                let sign = if path.lane_id < 0 { 1.0 } else { -1.0 };
+                let (s, c) = yaw.to_radians().sin_cos();
+                let id = self.take_id();
+                self.statics.push(StaticObject {
+                    id,
+                    type_id: kind.to_string(),
+                    pose: [pt[0] - s * off * sign, pt[1] + c * off * sign, pt[2], yaw],
+                    extent: ext,
+                });
+                break;
+            }
+        }
+    }
+
+    fn take_id(&mut self) -> u64 {
+        self.next_id += 1;
+        self.next_id
+    }
+
+    fn within_radius(&self, x: f64, y: f64, min_m: f64) -> bool {
+        let d = (x - self.ego.x).hypot(y - self.ego.y);
+        d >= min_m && self.cfg.radius_m.is_none_or(|r| d <= r)
+    }
+
+    /// Spawns one vehicle on a free slot at least `min_m` from the ego; false if none found.
+    fn spawn_vehicle(&mut self, min_m: f64) -> bool {
+        let ctx = Arc::clone(&self.ctx);
+        let slots = &ctx.vehicle_slots;
+        if slots.is_empty() {
+            return false;
+        }
+        let total_w: u32 = VEHICLES.iter().map(|b| b.weight).sum();
+        for _try in 0..60 {
+            let (p, d, x, y) = slots[self.rng.gen_range(0..slots.len())];
+            if !self.within_radius(x, y, min_m) {
+                continue;
+            }
+            let free = self
+                .vehicles
+                .iter()
+                .all(|v| (v.pose[0] - x).hypot(v.pose[1] - y) > 12.0);
+            if !free {
+                continue;
+            }
+            let mut pick = self.rng.gen_range(0..total_w);
+            let mut bp = 0;
+            for (i, b) in VEHICLES.iter().enumerate() {
+                if pick < b.weight {
+                    bp = i;
+                    break;
+                }
+                pick -= b.weight;
+            }
+            let id = self.take_id();
+            let v = traffic::new_vehicle(&self.ctx.graph, id, bp, p, d, &mut self.rng);
+            self.vehicles.push(v);
+            return true;
+        }
+        false
+    }
+
+    fn spawn_walker(&mut self, min_m: f64) -> bool {
+        let ctx = Arc::clone(&self.ctx);
+        let slots = &ctx.sidewalk_slots.slots;
+        if slots.is_empty() {
+            return false;
+        }
+        for _try in 0..60 {
+            let (p, d, x, y) = slots[self.rng.gen_range(0..slots.len())];
+            if !self.within_radius(x, y, min_m) {
+                continue;
+            }
+            let width = self.ctx.graph.path(p).width;
+            let id = self.take_id();
+            let mut w = Walker {
+                id,
+                blueprint: self.rng.gen_range(0..WALKER_IDS.len()),
+                path: p,
+                d,
+                seg: 0,
+                dir: if self.rng.gen_bool(0.5) { 1.0 } else { -1.0 },
+                offset: self.rng.gen_range(-0.3..0.3) * width.max(0.5),
+                speed_mps: self.rng.gen_range(1.0..1.6),
+                mode: WalkerMode::Sidewalk,
+                pose: [0.0; 4],
+                velocity: [0.0; 2],
+            };
+            walkers::place(&self.ctx.graph, &mut w);
+            self.walkers.push(w);
+            return true;
+        }
+        false
+    }
+
+    /// Keeps traffic around the ego: actors beyond the radius (+30 m) are respawned inside.
+    fn recycle_far_actors(&mut self) {
+        let Some(r) = self.cfg.radius_m else { return };
+        let (ex, ey) = (self.ego.x, self.ego.y);
+        let far = |x: f64, y: f64| (x - ex).hypot(y - ey) > r + 30.0;
+        let before = self.vehicles.len();
+        self.vehicles.retain(|v| !far(v.pose[0], v.pose[1]));
+        for _ in self.vehicles.len()..before {
+            self.spawn_vehicle(0.5 * r);
+        }
+        while self.vehicles.len() < self.cfg.vehicles && self.spawn_vehicle(0.5 * r) {}
+        let before = self.walkers.len();
+        self.walkers.retain(|w| !far(w.pose[0], w.pose[1]));
+        for _ in self.walkers.len()..before {
+            self.spawn_walker(0.4 * r);
+        }
+    }
+
+    /// The ego as an actor.
+    pub fn ego_actor(&self) -> ActorState {
+        let e = self.cfg.ego.extent;
+        let (vx, vy) = self.ego.velocity();
+        ActorState {
+            id: EGO_ID,
+            class: ActorClass::Vehicle,
+            type_id: self.cfg.ego.type_id.to_string(),
+            pose: Pose {
+                location: Vec3::new(self.ego.x, self.ego.y, self.ego.z),
+                yaw_deg: self.ego.yaw_deg,
+                pitch_deg: 0.0,
+                roll_deg: 0.0,
+            },
+            extent: Vec3::new(e[0], e[1], e[2]),
+            velocity: Vec3::new(vx, vy, 0.0),
+        }
+    }
+
+    /// Writes the current state into `snap`, reusing its allocations (the route is left to
+    /// the caller).
+    pub fn snapshot_into(&self, snap: &mut WorldSnapshot) {
+        snap.frame = self.frame;
+        snap.time_s = self.time_s;
+        snap.ego = self.ego_actor();
+        let n = self.vehicles.len() + self.walkers.len() + self.statics.len();
+        snap.actors.truncate(n);
+        let mut k = 0;
+        let mut put = |snap: &mut WorldSnapshot, id: u64, type_id: &str, pose: [f64; 4], ext: [f64; 3], vel: [f64; 2]| {
+            let class = ActorClass::from_type_id(type_id).unwrap_or(ActorClass::StaticProp);
+            let a = ActorState {
+                id,
+                class,
+                type_id: String::new(),
+                pose: Pose {
+                    location: Vec3::new(pose[0], pose[1], pose[2]),
+                    yaw_deg: pose[3],
+                    pitch_deg: 0.0,
+                    roll_deg: 0.0,
+                },
+                extent: Vec3::new(ext[0], ext[1], ext[2]),
+                velocity: Vec3::new(vel[0], vel[1], 0.0),
+            };
+            if k < snap.actors.len() {
+                let slot = &mut snap.actors[k];
+                if slot.type_id != type_id {
+                    slot.type_id.clear();
+                    slot.type_id.push_str(type_id);
+                }
+                let t = std::mem::take(&mut slot.type_id);
+                *slot = ActorState { type_id: t, ..a };
+            } else {
+                snap.actors.push(ActorState {
+                    type_id: type_id.to_string(),
+                    ..a
+                });
+            }
+            k += 1;
+        };
+        for v in &self.vehicles {
+            let (s, c) = v.pose[3].to_radians().sin_cos();
+            let bp = &VEHICLES[v.blueprint];
+            put(snap, v.id, bp.type_id, v.pose, bp.extent, [v.speed_mps * c, v.speed_mps * s]);
+        }
+        for w in &self.walkers {
+            put(snap, w.id, WALKER_IDS[w.blueprint], w.pose, WALKER_EXTENT, w.velocity);
+        }
+        for s in &self.statics {
+            if s.type_id == LIGHT_POLE_TYPE {
+                continue; // lights are listed as traffic lights, not actors
+            }
+            put(snap, s.id, &s.type_id, s.pose, s.extent, [0.0, 0.0]);
+        }
+        snap.actors.truncate(k);
+        snap.traffic_lights.clear();
+        for l in &self.signals.lights {
+            snap.traffic_lights.push(TrafficLightSnapshot {
+                id: l.id,
+                pole: Vec3::new(l.pole[0], l.pole[1], l.pole[2]),
+                state: l.state,
+                stop_lines: l
+                    .stop_lines
+                    .iter()
+                    .map(|[a, b]| [Vec3::new(a[0], a[1], a[2]), Vec3::new(b[0], b[1], b[2])])
+                    .collect(),
+            });
+        }
+        snap.stop_zone = None;
+    }
+
+    /// A fresh snapshot.
+    pub fn snapshot(&self) -> WorldSnapshot {
+        let mut s = WorldSnapshot {
+            frame: 0,
+            time_s: 0.0,
+            ego: self.ego_actor(),
+            actors: Vec::new(),
+            traffic_lights: Vec::new(),
+            stop_zone: None,
+            route: Vec::new(),
+        };
+        self.snapshot_into(&mut s);
+        s
+    }
+
+    /// Mean speed of the background vehicles now (m/s), `None` without any: what the
+    /// minimum-speed criterion compares the ego with.
+    pub fn background_mean_speed(&self) -> Option<f64> {
+        if self.vehicles.is_empty() {
+            return None;
+        }
+        Some(self.vehicles.iter().map(|v| v.speed_mps).sum::<f64>() / self.vehicles.len() as f64)
+    }
+}
