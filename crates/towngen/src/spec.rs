@@ -44,7 +44,7 @@ impl Default for TownSpec {
             size_m: 2000.0,
             seed: 1,
             downtown_block_m: (120.0, 200.0),
-            suburb_block_m: (260.0, 420.0),
+            suburb_block_m: (320.0, 540.0),
             downtown_radius_m: 1500.0,
             name: "PribootTown".to_string(),
         }
