@@ -1,6 +1,10 @@
-//! `priboot routes ...`: PLACEHOLDER, owned by the route-planning work.
+//! `priboot routes ...`: inspect route files and plan their dense routes.
+
+mod dense;
+mod info;
+mod plan;
+
 use clap::{Args, Subcommand};
-use std::path::PathBuf;
 
 #[derive(Args)]
 pub struct RoutesArgs {
@@ -10,21 +14,13 @@ pub struct RoutesArgs {
 
 #[derive(Subcommand)]
 enum RoutesCommand {
-    /// Per route: id, town, scenario count, dense length in metres.
-    Info(InfoArgs),
-}
-
-#[derive(Args)]
-pub struct InfoArgs {
-    /// Route file (Leaderboard 2.0 or Bench2Drive XML)
-    pub routes: PathBuf,
-    /// Folder holding <Town>.xodr for every town the routes use
-    #[arg(long)]
-    pub maps: PathBuf,
+    Info(info::InfoArgs),
+    Dense(dense::DenseArgs),
 }
 
 pub fn run(args: RoutesArgs) -> anyhow::Result<()> {
     match args.command {
-        RoutesCommand::Info(_) => anyhow::bail!("routes info: not built yet"),
+        RoutesCommand::Info(a) => info::run(a),
+        RoutesCommand::Dense(a) => dense::run(a),
     }
 }
