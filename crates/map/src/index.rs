@@ -6,8 +6,9 @@
 use rstar::{PointDistance, RTree, RTreeObject, AABB};
 
 use crate::map::Map;
-use crate::queries::EPSILON;
-use crate::types::{LaneType, Location, Transform};
+use crate::model::record_at;
+use crate::queries::{road_pose, EPSILON};
+use crate::types::{LaneType, Location};
 
 /// One chord of a lane centre between two waypoint s values.
 #[derive(Clone, Debug)]
@@ -17,8 +18,6 @@ pub(crate) struct Segment {
     pub lane: u32,
     pub s_start: f64,
     pub s_end: f64,
-    /// Last chord of its lane (no chord of the same lane starts at its end).
-    pub last: bool,
 }
 
 impl RTreeObject for Segment {
@@ -72,32 +71,31 @@ const MICRO: f64 = 1e-6;
 const ANGLE_THRESHOLD: f64 = std::f64::consts::PI / 100.0;
 const MAX_SEGMENT_LENGTH: f64 = 100.0;
 
-/// Chord ends in single precision, as libcarla stores them: near-ties between coincident
-/// lane ends then resolve the same way more often.
-fn pt(t: &Transform) -> [f64; 3] {
-    let l = t.location;
-    [l.x as f32 as f64, l.y as f32 as f64, l.z as f32 as f64]
+/// cos of the chord-breaking angle: a new chord starts when the tangent has turned more.
+fn cos_threshold() -> f64 {
+    ANGLE_THRESHOLD.cos()
 }
 
-fn angle_between(a: &Transform, b: &Transform) -> f64 {
-    let (fa, fb) = (a.forward(), b.forward());
-    let dot = fa.x * fb.x + fa.y * fb.y + fa.z * fb.z;
-    dot.clamp(-1.0, 1.0).acos()
+fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 impl SpatialIndex {
     pub(crate) fn build(map: &Map) -> SpatialIndex {
+        let mut segs = Vec::new();
+        for (ri, road) in map.odr.roads.iter().enumerate() {
+            for si in 0..road.sections.len() {
+                section_segments(map, ri, si, &mut segs);
+            }
+        }
+        // One tree per lane type present.
         let mut by_type: Vec<(LaneType, Vec<Segment>)> = Vec::new();
-        for (k, li) in map.lanes.iter().enumerate() {
-            let k = k as u32;
-            let segs = match by_type.iter().position(|(t, _)| *t == li.lane_type) {
-                Some(i) => &mut by_type[i].1,
-                None => {
-                    by_type.push((li.lane_type, Vec::new()));
-                    &mut by_type.last_mut().unwrap().1
-                }
-            };
-            lane_segments(map, k, segs);
+        for s in segs {
+            let lt = map.lanes[s.lane as usize].lane_type;
+            match by_type.iter().position(|(t, _)| *t == lt) {
+                Some(i) => by_type[i].1.push(s),
+                None => by_type.push((lt, vec![s])),
+            }
         }
         SpatialIndex {
             trees: by_type
@@ -143,72 +141,116 @@ impl SpatialIndex {
     }
 }
 
-/// The s left to the lane's end in its driving direction.
-fn remaining(map: &Map, k: u32, s: f64) -> f64 {
-    let l = &map.lanes[k as usize];
-    if l.lane_id <= 0 {
-        l.s1 - s
-    } else {
-        s - l.s0
-    }
-}
-
-/// Same-lane advance as libcarla's `GetNext` when the distance fits in the lane.
-fn advance(map: &Map, k: u32, s: f64, d: f64) -> f64 {
-    if map.lanes[k as usize].lane_id <= 0 {
-        s + d - EPSILON
-    } else {
-        s - d + EPSILON
-    }
-}
-
-fn lane_segments(map: &Map, k: u32, out: &mut Vec<Segment>) {
-    let li = &map.lanes[k as usize];
-    let start = if li.lane_id <= 0 {
-        li.s0 + 10.0 * EPSILON
-    } else {
-        li.s1 - 10.0 * EPSILON
-    };
-    let tf = |s: f64| map.lane_transform(li, s).0;
-    let push = |out: &mut Vec<Segment>, a: &Transform, b: &Transform, sa: f64, sb: f64| {
-        out.push(Segment {
-            a: pt(a),
-            b: pt(b),
-            lane: k,
-            s_start: sa,
-            s_end: sb,
-            last: false,
-        })
-    };
-    let first = out.len();
-    let mut cur_s = start;
-    let mut cur_t = tf(cur_s);
-    if map.lane_is_straight(li) {
-        let d = remaining(map, k, cur_s) - MICRO;
-        if d < MICRO {
-            return;
-        }
-        let s2 = advance(map, k, cur_s, d);
-        push(out, &cur_t, &tf(s2), cur_s, s2);
-        out.last_mut().unwrap().last = true;
+/// The chords of every lane of one section. All lanes on one side of the centre line are
+/// walked at the same s values (libcarla steps each from its start by 1 m), so the road pose
+/// and the running lane widths are evaluated once per step for the whole side.
+fn section_segments(map: &Map, ri: usize, si: usize, out: &mut Vec<Segment>) {
+    let f = &map.section_first_lane[ri];
+    let (lo, hi) = (f[si], f[si + 1]);
+    if lo == hi {
         return;
     }
-    let mut next_s = cur_s;
-    loop {
-        let d = MIN_DELTA_S.min(remaining(map, k, next_s) - MICRO);
-        if d < MICRO {
-            push(out, &cur_t, &tf(next_s), cur_s, next_s);
-            break;
+    let road = &map.odr.roads[ri];
+    for right in [true, false] {
+        // Lanes of this side, from the centre outwards.
+        let mut side: Vec<u32> = (lo..hi)
+            .filter(|&k| (map.lanes[k as usize].lane_id < 0) == right)
+            .collect();
+        if right {
+            side.reverse();
         }
-        next_s = advance(map, k, next_s, d);
-        let next_t = tf(next_s);
-        if angle_between(&cur_t, &next_t) > ANGLE_THRESHOLD || (cur_s - next_s).abs() > MAX_SEGMENT_LENGTH {
-            push(out, &cur_t, &next_t, cur_s, next_s);
-            cur_s = next_s;
-            cur_t = next_t;
+        let Some(&k0) = side.first() else { continue };
+        let l0 = &map.lanes[k0 as usize];
+        let (s0, s1) = (l0.s0, l0.s1);
+        let start = if right { s0 + 10.0 * EPSILON } else { s1 - 10.0 * EPSILON };
+        let remaining = |s: f64| if right { s1 - s } else { s - s0 };
+        let advance = |s: f64, d: f64| if right { s + d - EPSILON } else { s - d + EPSILON };
+        if map.lane_is_straight(l0) {
+            let d = remaining(start) - MICRO;
+            if d < MICRO {
+                continue;
+            }
+            let s2 = advance(start, d);
+            for &k in &side {
+                let li = &map.lanes[k as usize];
+                out.push(Segment {
+                    a: map.lane_point_dir(li, start).0,
+                    b: map.lane_point_dir(li, s2).0,
+                    lane: k,
+                    s_start: start,
+                    s_end: s2,
+                });
+            }
+            continue;
         }
-    }
-    if out.len() > first {
-        out.last_mut().unwrap().last = true;
+        let sec = &road.sections[si];
+        let raws: Vec<usize> = side
+            .iter()
+            .map(|&k| map.lanes[k as usize].raw_index as usize)
+            .collect();
+        let n = side.len();
+        let mut pts = vec![[0.0; 3]; n];
+        let mut dirs = vec![[0.0; 3]; n];
+        // Per lane: chord start (s, point, tangent).
+        let mut cur: Vec<(f64, [f64; 3], [f64; 3])> = Vec::with_capacity(n);
+        let eval = |s: f64, pts: &mut [[f64; 3]], dirs: &mut [[f64; 3]]| {
+            let p = road_pose(road, s);
+            let ds = s - sec.s;
+            let (sh, ch) = p.hdg.sin_cos();
+            let (sp, cp) = if p.slope == 0.0 { (0.0, 1.0) } else { p.slope.sin_cos() };
+            let sign = if right { -1.0 } else { 1.0 };
+            let (mut acc, mut dacc) = (0.0, 0.0);
+            for (i, &raw) in raws.iter().enumerate() {
+                let lane = &sec.lanes[raw];
+                let (w, dw) = match record_at(&lane.widths, ds, |c| c.s0) {
+                    Some(j) => (lane.widths[j].eval(ds), lane.widths[j].deriv(ds)),
+                    None => (0.0, 0.0),
+                };
+                let t = sign * (acc + 0.5 * w);
+                let dt = sign * (dacc + 0.5 * dw);
+                acc += w;
+                dacc += dw;
+                let (x, y) = (p.x - t * sh, p.y + t * ch);
+                pts[i] = [x as f32 as f64, -y as f32 as f64, p.z as f32 as f64];
+                let (sy, cy) = (p.hdg + dt + p.d_offset).sin_cos();
+                dirs[i] = [cp * cy, cp * sy, sp];
+            }
+        };
+        eval(start, &mut pts, &mut dirs);
+        for i in 0..n {
+            cur.push((start, pts[i], dirs[i]));
+        }
+        let cos_max = cos_threshold();
+        let mut next_s = start;
+        loop {
+            let d = MIN_DELTA_S.min(remaining(next_s) - MICRO);
+            if d < MICRO {
+                eval(next_s, &mut pts, &mut dirs);
+                for i in 0..n {
+                    out.push(Segment {
+                        a: cur[i].1,
+                        b: pts[i],
+                        lane: side[i],
+                        s_start: cur[i].0,
+                        s_end: next_s,
+                    });
+                }
+                break;
+            }
+            next_s = advance(next_s, d);
+            eval(next_s, &mut pts, &mut dirs);
+            for i in 0..n {
+                if dot(&cur[i].2, &dirs[i]) < cos_max || (cur[i].0 - next_s).abs() > MAX_SEGMENT_LENGTH {
+                    out.push(Segment {
+                        a: cur[i].1,
+                        b: pts[i],
+                        lane: side[i],
+                        s_start: cur[i].0,
+                        s_end: next_s,
+                    });
+                    cur[i] = (next_s, pts[i], dirs[i]);
+                }
+            }
+        }
     }
 }

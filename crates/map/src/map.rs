@@ -77,8 +77,14 @@ impl Map {
     }
 
     fn build(name: String, file: &str, text: &str) -> Result<Map, MapError> {
+        let t0 = std::time::Instant::now();
         let odr = crate::parse::parse(file, text)?;
-        crate::build::build_map(name, file, odr)
+        let t1 = std::time::Instant::now();
+        let m = crate::build::build_map(name, file, odr);
+        if std::env::var("PRIBOOT_MAP_TIMING").is_ok() {
+            eprintln!("parse {:?} build {:?}", t1 - t0, t1.elapsed());
+        }
+        m
     }
 
     pub fn name(&self) -> &str {

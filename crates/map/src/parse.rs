@@ -8,12 +8,14 @@ use crate::types::{LaneMarkingColor, LaneMarkingType, LaneType};
 
 struct Ctx<'a> {
     file: &'a str,
-    doc: &'a Document<'a>,
+    /// Byte offsets of line starts: line numbers by binary search (roxmltree's own
+    /// `text_pos_at` rescans the text, quadratic over a whole file).
+    line_starts: Vec<usize>,
 }
 
 impl<'a> Ctx<'a> {
     fn line(&self, n: Node) -> u32 {
-        self.doc.text_pos_at(n.range().start).row
+        self.line_starts.partition_point(|&o| o <= n.range().start) as u32
     }
 
     fn err(&self, n: Node, message: impl Into<String>) -> MapError {
@@ -92,7 +94,9 @@ pub(crate) fn parse(file: &str, text: &str) -> Result<OpenDrive, MapError> {
         file: file.to_string(),
         message: e.to_string(),
     })?;
-    let cx = Ctx { file, doc: &doc };
+    let mut line_starts = vec![0];
+    line_starts.extend(memchr_newlines(text));
+    let cx = Ctx { file, line_starts };
     let root = doc.root_element();
     if root.tag_name().name() != "OpenDRIVE" {
         return Err(cx.err(root, "root element is not <OpenDRIVE>"));
@@ -125,6 +129,13 @@ pub(crate) fn parse(file: &str, text: &str) -> Result<OpenDrive, MapError> {
         });
     }
     Ok(odr)
+}
+
+fn memchr_newlines(text: &str) -> impl Iterator<Item = usize> + '_ {
+    text.bytes()
+        .enumerate()
+        .filter(|&(_, b)| b == b'\n')
+        .map(|(i, _)| i + 1)
 }
 
 fn parse_contact(cx: &Ctx, n: Node, v: &str) -> Result<ContactPoint, MapError> {

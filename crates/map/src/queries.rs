@@ -123,6 +123,24 @@ impl Map {
         (tr, w)
     }
 
+    /// Lane-centre point (CARLA frame) and a unit tangent at s, for chord building: the
+    /// tangent is libcarla's forward vector up to a sign shared by the whole lane (angles
+    /// between two of them are libcarla's), computed without degree round trips.
+    pub(crate) fn lane_point_dir(&self, li: &LaneInfo, s: f64) -> ([f64; 3], [f64; 3]) {
+        let road = &self.odr.roads[li.road_index as usize];
+        let p = road_pose(road, s);
+        let (t, _, dt) = self.lane_lateral(li, s);
+        let (sh, ch) = p.hdg.sin_cos();
+        let (x, y) = (p.x - t * sh, p.y + t * ch);
+        let (sy, cy) = (p.hdg + dt + p.d_offset).sin_cos();
+        // libcarla's pitch is the slope taken as an angle in radians.
+        let (sp, cp) = if p.slope == 0.0 { (0.0, 1.0) } else { p.slope.sin_cos() };
+        (
+            [x as f32 as f64, -y as f32 as f64, p.z as f32 as f64],
+            [cp * cy, cp * sy, sp],
+        )
+    }
+
     /// The road marks that border a lane at s: (outer = own record, inner = the record of
     /// the neighbour towards the centre lane).
     pub fn road_marks_at(
