@@ -1,0 +1,1 @@
+//! priboot's driving-log format. IN PROGRESS.
