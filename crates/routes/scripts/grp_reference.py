@@ -14,6 +14,7 @@ import json
 import math
 import os
 import sys
+import time
 import xml.etree.ElementTree as ET
 
 import carla
@@ -270,18 +271,28 @@ def main():
             want[rec["route_id"].split("_")[1]] = rec["meta"]["route_length"]
     planners = {}
     errs = []
+    timing = {}  # town -> [map_s, graph_s, trace_s, routes]
     for route in ET.parse(routes_xml).getroot():
         town = route.get("town")
         xodr = os.path.join(maps_dir, town + ".xodr")
         if route.get("id") not in want or not os.path.exists(xodr):
             continue
+        tm = timing.setdefault(town, [0.0, 0.0, 0.0, 0])
         if town not in planners:
+            t0 = time.perf_counter()
             planners[town] = carla.Map(town, open(xodr).read())
+            tm[0] += time.perf_counter() - t0
+        t0 = time.perf_counter()
         p = Planner(planners[town])  # fresh planner per route, like interpolate_trajectory
+        t1 = time.perf_counter()
         kps = [carla.Location(float(q.get("x")), float(q.get("y")), float(q.get("z"))) for q in route.find("waypoints")]
         dense = []
         for a, b in zip(kps, kps[1:]):
             dense += p.trace(a, b)
+        t2 = time.perf_counter()
+        tm[1] += t1 - t0
+        tm[2] += t2 - t1
+        tm[3] += 1
         # The Leaderboard spawns the ego at route[0] raised by 0.5 m and that edit reaches the route
         # itself (shared Transform) before the length is taken: the first gap is measured from z+0.5.
         pts = [loc_tuple(w) for w, _ in dense]
@@ -302,6 +313,12 @@ def main():
                     fh.write(f"{t.location.x:.6f},{t.location.y:.6f},{t.location.z:.6f},{t.rotation.yaw:.6f},"
                              f"{w.road_id},{w.section_id},{w.lane_id},{w.s:.6f},{o}\n")
     print(f"routes={len(errs)} max|err|={max(abs(e) for e in errs):.3f} mean={sum(errs)/len(errs):+.3f}")
+    print(f"{'town':<9} {'map_ms':>8} {'graph_ms/route':>15} {'trace_ms':>9} {'routes':>7}")
+    tot = [0.0, 0.0, 0.0, 0]
+    for town, (m, g, t, n) in timing.items():
+        print(f"{town:<9} {m*1e3:8.1f} {g*1e3/n:15.1f} {t*1e3:9.1f} {n:7d}")
+        tot = [tot[0] + m, tot[1] + g, tot[2] + t, tot[3] + n]
+    print(f"{'total':<9} {tot[0]*1e3:8.1f} {'':>15} {tot[2]*1e3:9.1f} {tot[3]:7d}   graph builds {tot[1]*1e3:.1f} ms in all")
 
 
 if __name__ == "__main__":
