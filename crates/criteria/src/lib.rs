@@ -33,6 +33,8 @@ pub mod network;
 mod referee;
 pub mod route;
 pub mod signals;
+#[cfg(test)]
+mod testnet;
 
 pub use config::CriteriaConfig;
 pub use criteria::actor_blocked::BlockedSwitch;

@@ -77,3 +77,82 @@ impl CollisionTest {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ev(id: u64, type_id: &str) -> CollisionEvent<'_> {
+        CollisionEvent {
+            other_id: id,
+            other_type_id: type_id,
+        }
+    }
+
+    /// Ticks at 20 Hz with the ego moving at `speed` along x; collisions at given ticks.
+    fn run(speed: f64, hits: &[(u32, u64, &str)], ticks: u32) -> Vec<InfractionKind> {
+        let mut test = CollisionTest::new();
+        let mut out = Vec::new();
+        for k in 0..ticks {
+            let t = 0.05 * (k + 1) as f64;
+            let ego = Location::new(speed * t, 0.0, 0.0);
+            for &(_, id, ty) in hits.iter().filter(|h| h.0 == k) {
+                out.extend(test.on_collision(&ev(id, ty), &ego, speed, t));
+            }
+            test.update(&ego, t);
+        }
+        out
+    }
+
+    #[test]
+    fn the_same_actor_within_five_seconds_counts_once() {
+        // At 10 m/s the ego is 5 m away after 0.5 s, so only the id rule can merge these.
+        let car = "vehicle.tesla.model3";
+        let hits = [(0, 7, car), (20, 7, car), (90, 7, car)];
+        assert_eq!(
+            run(10.0, &hits, 100),
+            vec![InfractionKind::CollisionVehicle]
+        );
+        // More than 5 s later the same car counts again.
+        let hits = [(0, 7, car), (120, 7, car)];
+        assert_eq!(run(10.0, &hits, 130).len(), 2);
+        // A different actor right after counts (ego already > 5 m away).
+        let hits = [(0, 7, car), (20, 8, car)];
+        assert_eq!(run(10.0, &hits, 30).len(), 2);
+    }
+
+    #[test]
+    fn within_five_metres_counts_once_even_for_static_objects() {
+        let wall = "static.prop.streetbarrier";
+        // Static objects have id 0 and are never remembered by id: only distance merges.
+        let hits = [(0, 0, wall), (5, 0, wall), (10, 0, wall)];
+        // 1 m/s: 0.5 m between hits, all within 5 m of the first.
+        assert_eq!(run(1.0, &hits, 20), vec![InfractionKind::CollisionLayout]);
+        // At 2 m/s the third hit (tick 60 → 6 m away) counts again.
+        let hits = [(0, 0, wall), (30, 0, wall), (60, 0, wall)];
+        assert_eq!(run(2.0, &hits, 70).len(), 2);
+    }
+
+    #[test]
+    fn a_standing_ego_is_never_at_fault() {
+        let hits = [(0, 7, "vehicle.audi.a2"), (50, 9, "walker.pedestrian.0001")];
+        assert!(run(0.05, &hits, 60).is_empty());
+    }
+
+    #[test]
+    fn types_map_to_layout_vehicle_pedestrian_or_nothing() {
+        use InfractionKind::*;
+        assert_eq!(classify("static.prop.mesh"), Some(CollisionLayout));
+        assert_eq!(classify("traffic.traffic_light"), Some(CollisionLayout));
+        assert_eq!(classify("static.sidewalk"), None);
+        assert_eq!(classify("vehicle.bh.crossbike"), Some(CollisionVehicle));
+        assert_eq!(
+            classify("walker.pedestrian.0004"),
+            Some(CollisionPedestrian)
+        );
+        assert_eq!(classify("sensor.camera.rgb"), None);
+        // A counted but untyped collision still blocks the next one at the same place.
+        let hits = [(0, 3, "sensor.other"), (1, 4, "vehicle.mini.cooper_s")];
+        assert!(run(10.0, &hits, 3).is_empty());
+    }
+}

@@ -82,3 +82,70 @@ impl InRouteTest {
         self.out_route_distance
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testnet::StraightRoad;
+
+    /// Drives x 0..300 at 0.4 m/tick with lateral offset `dy(x)`; the x of the deviation.
+    fn deviation_at(offroad_max: f64, dy: impl Fn(f64) -> f64) -> Option<f64> {
+        let road = StraightRoad::new();
+        let route = RoutePath::new(&road.route(0.0, 300.0)).unwrap();
+        let mut test = InRouteTest::new(offroad_max);
+        let mut x = 0.0;
+        while x < 300.0 {
+            if test.update(&route, &Location::new(x, 1.75 + dy(x), 0.0)) {
+                return Some(x);
+            }
+            x += 0.4;
+        }
+        None
+    }
+
+    #[test]
+    fn thirty_metres_away_is_an_immediate_deviation() {
+        let x = deviation_at(30.0, |x| if x > 100.0 { 30.5 } else { 0.0 });
+        assert!(x.is_some_and(|x| (x - 100.0).abs() < 1.0), "{x:?}");
+        assert_eq!(
+            deviation_at(30.0, |x| if x > 100.0 { 29.0 } else { 0.0 }).map(|_| ()),
+            Some(()),
+            "29 m is beyond the 15 m safe distance: 30 % of the route ends it"
+        );
+        assert_eq!(
+            deviation_at(30.0, |_| 14.0),
+            None,
+            "inside the safe distance"
+        );
+    }
+
+    #[test]
+    fn far_for_more_than_thirty_percent_of_the_route_deviates() {
+        // 20 m away (between 15 and 30) from x = 100: the route ends once more than 90 m
+        // (30 % of 300 m) have been driven that far.
+        let x = deviation_at(30.0, |x| if x > 100.0 { 20.0 } else { 0.0 }).unwrap();
+        assert!((x - 191.0).abs() < 2.0, "{x}");
+        // 20 m for 80 m only, then back: no deviation.
+        assert_eq!(
+            deviation_at(30.0, |x| if (100.0..180.0).contains(&x) {
+                20.0
+            } else {
+                0.0
+            }),
+            None
+        );
+    }
+
+    #[test]
+    fn priboot_deviates_at_twenty_metres() {
+        let dy = |x: f64| {
+            if (100.0..120.0).contains(&x) {
+                21.0
+            } else {
+                0.0
+            }
+        };
+        assert_eq!(deviation_at(30.0, dy), None);
+        assert!(deviation_at(20.0, dy).is_some());
+    }
+}

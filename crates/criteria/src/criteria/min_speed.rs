@@ -97,3 +97,65 @@ impl MinimumSpeedRouteTest {
         &self.values
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testnet::StraightRoad;
+
+    /// 100 m route driven at `ego` m/s beside traffic at `traffic` m/s; all events.
+    fn drive(ego: f64, traffic: &[f64], checkpoints: usize, log_all: bool) -> Vec<f64> {
+        let road = StraightRoad::new();
+        let route = RoutePath::new(&road.route(0.0, 100.0)).unwrap();
+        let mut test = MinimumSpeedRouteTest::new(&route, checkpoints, log_all);
+        let mut out = Vec::new();
+        let mut x = 0.0;
+        while x < 100.3 {
+            out.extend(test.update(&route, &Location::new(x, 1.75, 0.0), ego, traffic));
+            x += ego * 0.05;
+        }
+        out.extend(test.terminate(&route, 2));
+        out
+    }
+
+    #[test]
+    fn slower_than_traffic_fails_each_checkpoint() {
+        let events = drive(4.0, &[6.0, 10.0], 4, false);
+        // 3 checkpoints during the route (25, 50, 75 m) + the final one, evaluated twice.
+        assert_eq!(events, vec![50.0; 5]);
+    }
+
+    #[test]
+    fn as_fast_as_traffic_or_without_traffic_passes() {
+        assert!(drive(8.0, &[8.0], 4, false).is_empty());
+        assert!(drive(8.0, &[4.0, 6.0], 4, false).is_empty());
+        assert!(
+            drive(3.0, &[], 4, false).is_empty(),
+            "no background vehicles: 100 %"
+        );
+    }
+
+    #[test]
+    fn bench2drive_logs_every_checkpoint() {
+        let events = drive(8.0, &[4.0], 20, true);
+        // A checkpoint fires once progress exceeds 5 m *strictly*, on whole route points
+        // (6, 12, ..., 96 m): 16 during the route, then the final one twice. Real
+        // Bench2Drive records show the same overshoot (17 to 21 entries per route).
+        assert_eq!(events.len(), 18, "{events:?}");
+        assert!(events.iter().all(|&p| p == 200.0));
+    }
+
+    #[test]
+    fn no_final_checkpoint_before_95_percent() {
+        let road = StraightRoad::new();
+        let route = RoutePath::new(&road.route(0.0, 100.0)).unwrap();
+        let mut test = MinimumSpeedRouteTest::new(&route, 4, false);
+        let mut x = 0.0;
+        while x < 90.0 {
+            test.update(&route, &Location::new(x, 1.75, 0.0), 1.0, &[2.0]);
+            x += 0.05;
+        }
+        assert_eq!(test.values(), &[50.0, 50.0, 50.0]);
+        assert!(test.terminate(&route, 2).is_empty());
+    }
+}

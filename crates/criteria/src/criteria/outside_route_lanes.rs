@@ -165,3 +165,104 @@ pub fn is_outside_driving_lanes(
     };
     chosen.0 > chosen.1 / 2.0 + ALLOWED_OUT_DISTANCE_M
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::network::RoadNetwork;
+    use crate::testnet::StraightRoad;
+    use priboot_map::LaneType;
+
+    /// Drives x from 0 to 100 at 0.4 m per tick with (y, yaw) from `lateral(x)`.
+    fn drive(
+        switch_at_start: Option<bool>,
+        lateral: impl Fn(f64) -> (f64, f64),
+    ) -> OutsideRouteLanesTest {
+        let road = StraightRoad::new();
+        let route = RoutePath::new(&road.route(0.0, 100.0)).unwrap();
+        let mut test = OutsideRouteLanesTest::new();
+        let mut x = 0.0;
+        let mut first = true;
+        while x < 100.5 {
+            let (y, yaw) = lateral(x);
+            let loc = Location::new(x, y, 0.0);
+            let wp = road.waypoint(&loc, LaneType::DRIVING);
+            let switch = if first { switch_at_start } else { None };
+            test.update(&route, &loc, yaw, wp.as_ref(), None, switch);
+            first = false;
+            x += 0.4;
+        }
+        test
+    }
+
+    #[test]
+    fn driving_on_the_sidewalk_counts_its_share_of_the_route() {
+        let t = drive(None, |x| {
+            if (40.0..60.0).contains(&x) {
+                (6.0, 0.0)
+            } else {
+                (1.75, 0.0)
+            }
+        });
+        let (m, p) = t.event().expect("an event");
+        // Points passed while outside: those crossed between x = 40 and 60 (one metre each;
+        // the window bookkeeping credits a point on the tick it is passed).
+        assert!((m - 20.0).abs() <= 1.0, "{m}");
+        assert!((p - m).abs() < 1e-9, "{p} vs {m} on a 100 m route");
+        assert!((t.total_distance_m() - 100.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_half_metre_allowance_is_not_outside() {
+        // 1.75 (half lane) + 0.5 allowance − 5 cm from the lane centre.
+        let t = drive(None, |_| (1.75 + 2.2, 0.0));
+        assert_eq!(t.event(), None);
+        let t = drive(None, |x| {
+            if x > 50.0 {
+                (1.75 + 2.3, 0.0)
+            } else {
+                (1.75, 0.0)
+            }
+        });
+        assert!(t.event().is_some());
+    }
+
+    #[test]
+    fn invading_the_opposite_lane_counts_unless_a_scenario_allows_it() {
+        let overtake = |x: f64| {
+            if (40.0..60.0).contains(&x) {
+                (-1.75, 0.0)
+            } else {
+                (1.75, 0.0)
+            }
+        };
+        let t = drive(None, overtake);
+        let (m, _) = t.event().expect("wrong-lane event");
+        assert!((m - 20.0).abs() <= 1.0, "{m}");
+        assert!(!t.wrong_lane_active(), "back in its lane");
+        let t = drive(Some(false), overtake);
+        assert_eq!(t.event(), None, "suspended by AC_SwitchWrongDirectionTest");
+        let t = drive(None, |_| (1.75, 0.0));
+        assert_eq!(t.event(), None);
+    }
+
+    #[test]
+    fn leaving_a_junction_against_the_lane_is_wrong() {
+        // Enter the junction in lane -1, leave it in lane +1 still heading +x (yaw 0): the
+        // lane there points the other way (yaw 180), 180 deg off.
+        let road = StraightRoad::new();
+        let route = RoutePath::new(&road.route(150.0, 260.0)).unwrap();
+        let mut test = OutsideRouteLanesTest::new();
+        let mut x = 150.0;
+        while x < 260.0 {
+            let y = if x < 205.0 { 1.75 } else { -1.75 };
+            let loc = Location::new(x, y, 0.0);
+            let wp = road.waypoint(&loc, LaneType::DRIVING);
+            test.update(&route, &loc, 0.0, wp.as_ref(), None, None);
+            x += 0.4;
+        }
+        assert!(test.wrong_lane_active());
+        let (m, _) = test.event().unwrap();
+        assert!((m - 45.0).abs() <= 1.0, "{m}");
+    }
+}

@@ -146,3 +146,92 @@ impl RunningRedLightTest {
         run
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testnet::{pose, StraightRoad};
+
+    const EXT_X: f64 = 2.45;
+
+    fn light(road: &StraightRoad) -> PreparedLight {
+        let spec = road.signal(42, 1.0, Location::new(1.75, 1.0, 1.0));
+        prepare_light(&spec, road)
+    }
+
+    /// Drives lane -1 from x = 150 to `until` at `v` m/s under `state`; ids of lights run.
+    fn drive(state: LightState, until: f64, v: f64) -> Vec<u64> {
+        let road = StraightRoad::new();
+        let mut test = RunningRedLightTest::new(vec![light(&road)]);
+        let mut run = Vec::new();
+        let mut x = 150.0;
+        while x < until {
+            let idx = test.update(&pose(x, 1.75, 0.0), EXT_X, &[(42, state)], &road);
+            run.extend(idx.into_iter().map(|i| test.lights()[i].spec.id));
+            x += v * 0.05;
+        }
+        run
+    }
+
+    #[test]
+    fn stop_waypoints_sit_just_before_the_junction() {
+        let road = StraightRoad::new();
+        let l = light(&road);
+        assert_eq!(l.stop_waypoints.len(), 1);
+        let wp = l.stop_waypoints[0];
+        assert_eq!((wp.road_id, wp.lane_id), (1, -1));
+        assert!((wp.s - 199.5).abs() < 1e-9, "{}", wp.s);
+        assert!((l.centre.x - 199.0).abs() < 1e-9 && (l.centre.y - 1.75).abs() < 1e-9);
+    }
+
+    #[test]
+    fn driving_through_red_is_an_infraction_green_is_not() {
+        assert_eq!(drive(LightState::Red, 260.0, 8.0), vec![42]);
+        assert!(drive(LightState::Green, 260.0, 8.0).is_empty());
+        assert!(drive(LightState::Yellow, 260.0, 8.0).is_empty());
+    }
+
+    #[test]
+    fn stopping_before_the_line_is_not() {
+        // The tail reaches the stop line (x = 199.5) once the ego is 1.96 m past it.
+        assert!(drive(LightState::Red, 201.4, 2.0).is_empty());
+        assert_eq!(drive(LightState::Red, 201.6, 2.0), vec![42]);
+    }
+
+    #[test]
+    fn the_same_light_is_not_counted_twice_in_a_row() {
+        let road = StraightRoad::new();
+        let mut test = RunningRedLightTest::new(vec![light(&road)]);
+        let mut n = 0;
+        for _ in 0..2 {
+            // Reverse and cross again.
+            let mut x = 190.0;
+            while x < 210.0 {
+                n += test
+                    .update(&pose(x, 1.75, 0.0), EXT_X, &[(42, LightState::Red)], &road)
+                    .len();
+                x += 0.4;
+            }
+        }
+        assert_eq!(n, 1);
+    }
+
+    #[test]
+    fn a_light_for_the_other_direction_does_not_apply() {
+        // Driving lane +1 (towards -x) past the same stop line: other lane, no infraction.
+        let road = StraightRoad::new();
+        let mut test = RunningRedLightTest::new(vec![light(&road)]);
+        let mut x = 230.0;
+        while x > 150.0 {
+            assert!(test
+                .update(
+                    &pose(x, -1.75, 180.0),
+                    EXT_X,
+                    &[(42, LightState::Red)],
+                    &road
+                )
+                .is_empty());
+            x -= 0.4;
+        }
+    }
+}

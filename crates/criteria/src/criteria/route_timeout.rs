@@ -75,3 +75,40 @@ impl RouteTimeout {
         self.timed_out
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testnet::StraightRoad;
+
+    #[test]
+    fn budget_is_300_s_plus_ten_seconds_per_metre_at_one_mps() {
+        let road = StraightRoad::new();
+        let route = RoutePath::new(&road.route(0.0, 300.0)).unwrap();
+        // Creeping at 0.2 m/s under a 36 km/h limit (10 m/s → 1 s per metre): the budget
+        // grows 0.2 s per second, so it runs out at t0 + 300 / 0.8 = 375 s.
+        let mut rt = RouteTimeout::new();
+        let mut k = 0u32;
+        let end = loop {
+            k += 1;
+            let t = 0.05 * k as f64;
+            let loc = Location::new(0.2 * t, 1.75, 0.0);
+            if rt.update(&route, &loc, 36.0, t) {
+                break t;
+            }
+            assert!(k < 20_000);
+        };
+        assert!((end - 375.0).abs() < 1.5, "{end}");
+        // Standing still: exactly the 300 s minimum.
+        let mut rt = RouteTimeout::new();
+        let mut k = 0u32;
+        let end = loop {
+            k += 1;
+            let t = 0.05 * k as f64;
+            if rt.update(&route, &Location::new(-1.0, 1.75, 0.0), 36.0, t) {
+                break t;
+            }
+        };
+        assert!(end > 300.05 && end < 300.15, "{end}");
+    }
+}

@@ -156,3 +156,103 @@ impl RunningStopTest {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testnet::{pose, StraightRoad};
+
+    fn stop(road: &StraightRoad) -> StopSignSpec {
+        road.signal(7, 1.5, Location::new(1.75, 1.75, 1.0))
+    }
+
+    /// Drives lane -1 from x = 170 to 240; `speed(x)` m/s (0 = stand for `wait` ticks).
+    /// Returns (stops run, ticks with an active zone, ticks with an active zone after the
+    /// halt).
+    fn drive(speed: impl Fn(f64) -> f64, wait: u32) -> (Vec<u64>, u32, u32) {
+        let road = StraightRoad::new();
+        let mut test = RunningStopTest::new(&[stop(&road)]);
+        let (mut run, mut zone, mut zone_after) = (Vec::new(), 0, 0);
+        let mut x = 170.0;
+        let mut waited = 0;
+        let mut halted = false;
+        while x < 240.0 {
+            let mut v = speed(x);
+            if v == 0.0 {
+                if waited >= wait {
+                    v = 2.0;
+                    halted = true;
+                }
+                waited += 1;
+            }
+            let ego = pose(x, 1.75, 0.0);
+            let vel = Location::new(v, 0.0, 0.0);
+            let wp = road.waypoint(&ego.location, priboot_map::LaneType::DRIVING);
+            if let Some(i) = test.update(&ego, &vel, v, wp.as_ref(), &road) {
+                run.push(test.stops()[i].spec.id);
+            }
+            if test.active_zone().is_some() {
+                zone += 1;
+                if halted {
+                    zone_after += 1;
+                }
+            }
+            x += v * 0.05;
+        }
+        (run, zone, zone_after)
+    }
+
+    #[test]
+    fn rolling_through_a_stop_fails() {
+        let (run, zone, _) = drive(|_| 5.0, 0);
+        assert_eq!(run, vec![7]);
+        assert!(zone > 0, "the zone is shown while approaching");
+        // 3 m/s is still rolling.
+        assert_eq!(drive(|_| 3.0, 0).0, vec![7]);
+    }
+
+    #[test]
+    fn a_stop_at_the_line_passes_and_clears_the_zone() {
+        // Brake to zero at x ≈ 198 (1.5 m before the junction), wait 1 s, drive on.
+        let (run, zone, zone_after) = drive(
+            |x| {
+                if (198.0..198.1).contains(&x) {
+                    0.0
+                } else {
+                    2.0
+                }
+            },
+            20,
+        );
+        assert!(run.is_empty(), "{run:?}");
+        assert!(zone > 0);
+        assert_eq!(
+            zone_after, 0,
+            "the zone disappears once the ego has stopped"
+        );
+    }
+
+    #[test]
+    fn stopping_far_before_the_zone_does_not_count() {
+        let (run, _, _) = drive(
+            |x| {
+                if (185.0..185.1).contains(&x) {
+                    0.0
+                } else {
+                    3.0
+                }
+            },
+            20,
+        );
+        assert_eq!(run, vec![7]);
+    }
+
+    #[test]
+    fn the_box_test_is_axis_aligned_and_strict() {
+        let c = Location::new(0.0, 0.0, 0.0);
+        let e = Location::new(1.0, 2.0, 1.0);
+        assert!(point_inside_box(&Location::new(1.19, 2.39, 0.0), &c, &e));
+        assert!(!point_inside_box(&Location::new(1.2, 0.0, 0.0), &c, &e));
+        assert!(!point_inside_box(&Location::new(0.0, -2.41, 0.0), &c, &e));
+    }
+}
