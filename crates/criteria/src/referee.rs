@@ -680,3 +680,403 @@ fn min_speed_event(p: f64, t: f64) -> Infraction {
         game_time_s: t,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::input::CollisionEvent;
+    use crate::testnet::{pose, StraightRoad};
+    use priboot_scoring::{score_route, ScoringRules};
+
+    type Referee = RouteCriteria<StraightRoad>;
+
+    fn referee(config: CriteriaConfig, lights: Vec<TrafficLightSpec>) -> Referee {
+        let road = StraightRoad::new();
+        let route = road.route(0.0, 300.0);
+        RouteCriteria::with_network(road, &route, config, lights, Vec::new()).unwrap()
+    }
+
+    struct Drive {
+        t: f64,
+        x: f64,
+        ended: Option<EndReason>,
+        events: Vec<Infraction>,
+    }
+
+    /// Ticks at 20 Hz with speed `v(x, t)` along lane -1 until the route ends or `max_t`.
+    fn drive<'a>(
+        r: &mut Referee,
+        max_t: f64,
+        mut extra: impl FnMut(&mut TickInput<'a>, f64, f64),
+        v: impl Fn(f64, f64) -> f64,
+    ) -> Drive {
+        let mut d = Drive {
+            t: 0.0,
+            x: 0.0,
+            ended: None,
+            events: Vec::new(),
+        };
+        while d.t < max_t {
+            d.t += 0.05;
+            let speed = v(d.x, d.t);
+            d.x += speed * 0.05;
+            let mut input =
+                TickInput::ego(d.t, pose(d.x, 1.75, 0.0), Location::new(speed, 0.0, 0.0));
+            extra(&mut input, d.x, d.t);
+            let out = r.tick(&input);
+            d.events.extend(out.events);
+            if out.ended.is_some() {
+                d.ended = out.ended;
+                break;
+            }
+        }
+        d
+    }
+
+    fn meta(d: &Drive) -> RunMeta {
+        RunMeta::new("RouteScenario_3_rep0", 3, d.t, 12.3456)
+    }
+
+    #[test]
+    fn a_clean_drive_is_perfect_in_the_leaderboard_layout() {
+        let mut r = referee(CriteriaConfig::LB20, Vec::new());
+        let d = drive(&mut r, 100.0, |_, _, _| {}, |_, _| 8.0);
+        assert_eq!(d.ended, Some(EndReason::Completed));
+        assert!(d.events.is_empty());
+        let rec = r.finish(meta(&d));
+        let json = serde_json::to_string(&rec).unwrap();
+        let expected = concat!(
+            r#"{"index":3,"route_id":"RouteScenario_3_rep0","status":"Perfect","num_infractions":0,"#,
+            r#""infractions":{"collisions_layout":[],"collisions_pedestrian":[],"collisions_vehicle":[],"#,
+            r#""red_light":[],"stop_infraction":[],"outside_route_lanes":[],"min_speed_infractions":[],"#,
+            r#""yield_emergency_vehicle_infractions":[],"scenario_timeouts":[],"route_dev":[],"#,
+            r#""vehicle_blocked":[],"route_timeout":[]},"#,
+            r#""scores":{"score_route":100.0,"score_penalty":1.0,"score_composed":100.0},"#,
+            r#""meta":{"route_length":300.0,"duration_game":"#,
+        );
+        let expected = format!(
+            "{expected}{},\"duration_system\":12.346}}}}",
+            messages::python_float_repr(round_to(d.t, 3))
+        );
+        assert_eq!(json, expected);
+        // RC > 99 once point 298 of 300 (99.33 %) is passed, within 10 m of the end:
+        // x = 298.0 (+ float dust), tick 745.
+        assert!((d.t - 37.25).abs() < 1e-9, "{}", d.t);
+    }
+
+    #[test]
+    fn standing_still_ends_with_agent_got_blocked() {
+        let mut r = referee(CriteriaConfig::LB20, Vec::new());
+        let d = drive(
+            &mut r,
+            400.0,
+            |_, _, _| {},
+            |x, _| if x < 100.2 { 8.0 } else { 0.0 },
+        );
+        assert_eq!(d.ended, Some(EndReason::AgentBlocked));
+        // 12.5 s to get there, then strictly more than 180 s standing.
+        assert!((d.t - 192.6).abs() < 0.11, "{}", d.t);
+        let x = d.x;
+        let rec = r.finish(meta(&d));
+        assert_eq!(rec.status, "Failed - Agent got blocked");
+        assert_eq!(rec.num_infractions, 1);
+        assert_eq!(
+            rec.infractions.vehicle_blocked,
+            vec![format!(
+                "Agent got blocked at (x={}, y=1.75, z=0.0)",
+                messages::python_float_repr(round_to(x, 3))
+            )]
+        );
+        // Stopped at x = 100.4: point 100 of 300 passed.
+        assert_eq!(rec.scores.score_route, 33.33);
+        assert_eq!(rec.scores.score_penalty, 1.0);
+        assert_eq!(rec.scores.score_composed, 33.33);
+    }
+
+    #[test]
+    fn penalties_multiply_and_score_like_the_leaderboard() {
+        let road = StraightRoad::new();
+        let light = road.signal(42, 1.0, Location::new(1.75, 1.0, 1.0));
+        let mut r = referee(CriteriaConfig::LB20, vec![light]);
+        let states = [(42u64, LightState::Red)];
+        let car = [CollisionEvent {
+            other_id: 9,
+            other_type_id: "vehicle.lincoln.mkz_2020",
+        }];
+        let walker = [CollisionEvent {
+            other_id: 10,
+            other_type_id: "walker.pedestrian.0001",
+        }];
+        let traffic = [10.0];
+        let d = drive(
+            &mut r,
+            100.0,
+            |input, x, _| {
+                input.traffic_lights = &states;
+                input.background_speeds_mps = &traffic;
+                if (50.0..50.4).contains(&x) || (51.0..51.4).contains(&x) {
+                    input.collisions = &car; // the second hit is the same car: once
+                }
+                if (120.0..120.4).contains(&x) {
+                    input.collisions = &walker;
+                }
+            },
+            |_, _| 8.0,
+        );
+        assert_eq!(d.ended, Some(EndReason::Completed));
+        let rec = r.finish(meta(&d));
+        assert_eq!(rec.status, "Completed");
+        assert_eq!(rec.infractions.collisions_vehicle.len(), 1);
+        assert_eq!(rec.infractions.collisions_pedestrian.len(), 1);
+        assert_eq!(rec.infractions.red_light.len(), 1);
+        assert!(rec.infractions.red_light[0]
+            .starts_with("Agent ran a red light 42 at (x=199.0, y=5.0, z=0.0)"));
+        // 3 checkpoints at 80 % + the final one twice.
+        assert_eq!(
+            rec.infractions.min_speed_infractions,
+            vec!["Average speed is 80.0% of the surrounding traffic's one"; 5]
+        );
+        assert_eq!(rec.num_infractions, 8);
+        let ip = 0.6 * 0.5 * 0.7 * (1.0 - 0.3 * 0.2f64).powi(5);
+        assert!(
+            (rec.scores.score_penalty - round_to(ip, 6)).abs() < 1e-12,
+            "{}",
+            rec.scores.score_penalty
+        );
+        let rescored = score_route(&rec, &ScoringRules::default());
+        assert_eq!(rescored.recomputed_penalty, rec.scores.score_penalty);
+        assert_eq!(rescored.driving_score, rec.scores.score_composed);
+        // Bench2Drive: min speed costs nothing.
+        let mut r = referee(CriteriaConfig::BENCH2DRIVE, Vec::new());
+        let d = drive(
+            &mut r,
+            100.0,
+            |i, _, _| i.background_speeds_mps = &traffic,
+            |_, _| 8.0,
+        );
+        let rec = r.finish(meta(&d));
+        assert!(rec.infractions.min_speed_infractions.len() > 5);
+        assert_eq!(rec.scores.score_penalty, 1.0);
+        assert_eq!(rec.status, "Completed");
+    }
+
+    #[test]
+    fn off_road_share_multiplies_ip() {
+        let mut r = referee(CriteriaConfig::LB20, Vec::new());
+        let mut d = Drive {
+            t: 0.0,
+            x: 0.0,
+            ended: None,
+            events: Vec::new(),
+        };
+        while d.ended.is_none() && d.t < 100.0 {
+            d.t += 0.05;
+            d.x += 0.4;
+            let y = if (100.0..130.0).contains(&d.x) {
+                6.5
+            } else {
+                1.75
+            };
+            let out = r.tick(&TickInput::ego(
+                d.t,
+                pose(d.x, y, 0.0),
+                Location::new(8.0, 0.0, 0.0),
+            ));
+            d.events.extend(out.events);
+            d.ended = out.ended;
+        }
+        let (m, p) = r.outside_route_lanes().unwrap();
+        assert!((m - 30.0).abs() <= 1.0, "{m}");
+        let rec = r.finish(meta(&d));
+        assert_eq!(rec.status, "Completed");
+        assert_eq!(
+            rec.infractions.outside_route_lanes,
+            vec![messages::outside_route_lanes(m, p)]
+        );
+        assert_eq!(rec.scores.score_penalty, round_to(1.0 - p / 100.0, 6));
+        assert_eq!(rec.scores.score_route, 100.0, "off-road leaves RC alone");
+    }
+
+    #[test]
+    fn deviation_and_timeout_and_evaluator_failures_set_the_status() {
+        // Deviation: 31 m sideways.
+        let mut r = referee(CriteriaConfig::LB20, Vec::new());
+        let mut t = 0.0;
+        let mut ended = None;
+        for k in 0..400 {
+            t += 0.05;
+            let x = 0.4 * k as f64;
+            let y = if x > 60.0 { 33.0 } else { 1.75 };
+            ended = r
+                .tick(&TickInput::ego(
+                    t,
+                    pose(x, y, 0.0),
+                    Location::new(8.0, 0.0, 0.0),
+                ))
+                .ended;
+            if ended.is_some() {
+                break;
+            }
+        }
+        assert_eq!(ended, Some(EndReason::RouteDeviation));
+        let rec = r.finish(RunMeta::new("RouteScenario_1_rep0", 0, t, 1.0));
+        assert_eq!(rec.status, "Failed - Agent deviated from the route");
+        assert_eq!(rec.infractions.route_dev.len(), 1);
+        // Route timeout: creeping at 0.15 m/s (above the blocked speed) never makes it.
+        let mut r = referee(CriteriaConfig::LB20, Vec::new());
+        let d = drive(
+            &mut r,
+            2000.0,
+            |i, _, _| i.ego_speed_limit_kmh = 36.0,
+            |_, _| 0.15,
+        );
+        assert_eq!(d.ended, Some(EndReason::RouteTimeout));
+        assert!((d.t - 300.0 / 0.85).abs() < 2.0, "{}", d.t);
+        let rec = r.finish(meta(&d));
+        assert_eq!(rec.status, "Failed - Agent timed out");
+        assert_eq!(
+            rec.infractions.route_timeout,
+            vec!["Route timeout.".to_string()]
+        );
+        // The agent crashed half-way.
+        let mut r = referee(CriteriaConfig::LB20, Vec::new());
+        let d = drive(&mut r, 10.0, |_, _, _| {}, |_, _| 8.0);
+        let mut m = meta(&d);
+        m.failure = Some(EvaluatorFailure::AgentCrashed);
+        assert_eq!(r.finish(m).status, "Failed - Agent crashed");
+    }
+
+    #[test]
+    fn scenario_hooks_drive_yield_and_scenario_timeout() {
+        let ev_behind = |x: f64| Transform {
+            location: Location::new(x - 20.0, 1.75, 0.0),
+            ..pose(0.0, 0.0, 0.0)
+        };
+        // The ego stays in front of the EV: failed to yield. A blocking scenario times out.
+        let mut r = referee(CriteriaConfig::LB20, Vec::new());
+        let start = [
+            ScenarioHook::YieldTestStart { scenario: 1 },
+            ScenarioHook::ScenarioTimeoutTestStart { scenario: 2 },
+        ];
+        let mut hooks = Vec::new();
+        let d = drive(
+            &mut r,
+            100.0,
+            |input, x, t| {
+                hooks.clear();
+                if t < 0.06 {
+                    hooks.extend_from_slice(&start);
+                }
+                hooks.push(ScenarioHook::EmergencyVehicle {
+                    scenario: 1,
+                    transform: ev_behind(x),
+                });
+                if (10.0..10.06).contains(&t) {
+                    hooks.push(ScenarioHook::YieldTestStop { scenario: 1 });
+                    hooks.push(ScenarioHook::ScenarioTimeoutFired { scenario: 2 });
+                    hooks.push(ScenarioHook::ScenarioTimeoutTestStop { scenario: 2 });
+                }
+                // The slice must outlive the tick: leak a copy (tests only).
+                input.hooks = Box::leak(hooks.clone().into_boxed_slice());
+            },
+            |_, _| 8.0,
+        );
+        let kinds: Vec<_> = d.events.iter().map(|e| e.kind).collect();
+        assert_eq!(
+            kinds,
+            vec![
+                InfractionKind::YieldToEmergencyVehicle,
+                InfractionKind::ScenarioTimeout
+            ]
+        );
+        let rec = r.finish(meta(&d));
+        assert_eq!(
+            rec.infractions.yield_emergency_vehicle_infractions,
+            vec!["Agent failed to yield to an emergency vehicle"]
+        );
+        assert_eq!(
+            rec.infractions.scenario_timeouts,
+            vec!["Agent timed out a scenario"]
+        );
+        assert_eq!(rec.scores.score_penalty, round_to(0.7 * 0.7, 6));
+        // The EV overtook (it is ahead of the ego when the scenario ends) and no timeout.
+        let mut r = referee(CriteriaConfig::LB20, Vec::new());
+        let d = drive(
+            &mut r,
+            100.0,
+            |input, x, t| {
+                let ev = Transform {
+                    location: Location::new(x + 20.0, 1.75, 0.0),
+                    ..pose(0.0, 0.0, 0.0)
+                };
+                let h: Vec<ScenarioHook> = if t < 0.06 {
+                    start.to_vec()
+                } else if t < 10.0 {
+                    vec![ScenarioHook::EmergencyVehicle {
+                        scenario: 1,
+                        transform: ev,
+                    }]
+                } else {
+                    Vec::new()
+                };
+                input.hooks = Box::leak(h.into_boxed_slice());
+            },
+            |_, _| 8.0,
+        );
+        let rec = r.finish(meta(&d));
+        // Both criteria were still running at the route's end: terminated without events.
+        assert_eq!(rec.status, "Perfect", "{:?}", rec.infractions);
+    }
+
+    #[test]
+    fn the_active_stop_zone_is_reported_until_the_ego_stops() {
+        let road = StraightRoad::new();
+        let stop = road.signal(5, 1.5, Location::new(1.75, 1.75, 1.0));
+        let route = road.route(0.0, 300.0);
+        let mut r = RouteCriteria::with_network(
+            road,
+            &route,
+            CriteriaConfig::PRIBOOT,
+            Vec::new(),
+            vec![stop],
+        )
+        .unwrap();
+        let (mut t, mut x) = (0.0, 0.0);
+        let (mut zone_ticks, mut zone_after_stop, mut stopped_for) = (0, 0, 0);
+        loop {
+            t += 0.05;
+            // Halt for 2 s at x = 197.6 (the box spans 196.4..200.6).
+            let v = if (197.6..198.0).contains(&x) && stopped_for < 40 {
+                0.0
+            } else {
+                4.0
+            };
+            if v == 0.0 {
+                stopped_for += 1;
+            }
+            x += v * 0.05;
+            let out = r.tick(&TickInput::ego(
+                t,
+                pose(x, 1.75, 0.0),
+                Location::new(v, 0.0, 0.0),
+            ));
+            assert!(out.events.is_empty(), "{:?}", out.events);
+            if let Some(z) = out.active_stop_zone {
+                assert_eq!(z.id, 5);
+                zone_ticks += 1;
+                if stopped_for > 0 {
+                    zone_after_stop += 1;
+                }
+            }
+            if out.ended.is_some() {
+                break;
+            }
+        }
+        assert!(stopped_for == 40 && zone_ticks > 0);
+        assert_eq!(
+            zone_after_stop, 0,
+            "the zone disappears on the tick the ego stops"
+        );
+        assert_eq!(r.finish(RunMeta::new("r", 0, t, 0.0)).status, "Perfect");
+    }
+}
