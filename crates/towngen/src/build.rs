@@ -486,7 +486,7 @@ impl<'a> Builder<'a> {
         let target = Pose::new(bx, by, b.angle()).offset_right(o_out);
         let (du, dv) = start.to_local(target.x, target.y);
         let id = self.id();
-        let name = format!("Junction {jid} {a:?}{k_in}->{b:?}{k_out}");
+        let name = format!("Junction {jid} {a:?}{k_in} to {b:?}{k_out}");
         let prims = match turn {
             Turn::Straight => vec![Prim::Line { length: du }],
             _ => {

@@ -42,3 +42,59 @@ pub fn generate_town_with_summary(spec: &TownSpec) -> Result<(String, TownSummar
     summary.bytes = text.len();
     Ok((text, summary))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_text_holds_what_the_summary_counts() {
+        let (text, s) = generate_town_with_summary(&TownSpec::new(900.0, 5)).unwrap();
+        let count = |pat: &str| text.matches(pat).count();
+        assert_eq!(count("<road "), s.roads);
+        assert_eq!(count("<junction "), s.junctions);
+        assert_eq!(count("type=\"1000001\""), s.traffic_lights);
+        assert_eq!(count("type=\"206\""), s.stop_signs);
+        assert_eq!(count("type=\"274\""), s.speed_signs);
+        assert_eq!(count("type=\"crosswalk\""), s.crosswalks);
+        // One controller per traffic light, referenced from its junction.
+        assert_eq!(count("<controller name="), s.traffic_lights);
+        assert_eq!(count("<controller id="), s.traffic_lights);
+        assert!(count("type=\"parking\"") > 0 && count("type=\"sidewalk\"") > 0);
+        assert!(count("<arc ") > 0 && count("type=\"solid solid\"") > 0);
+        assert!(text.starts_with("<?xml") && text.ends_with("</OpenDRIVE>\n"));
+        assert_eq!(s.bytes, text.len());
+    }
+
+    #[test]
+    fn speed_limits_and_lane_counts_vary() {
+        let text = generate_town(&TownSpec::new(2000.0, 1)).unwrap();
+        for v in [30, 40, 50, 60] {
+            assert!(
+                text.contains(&format!("value=\"{v}\" unit=\"km/h\"")),
+                "no {v} km/h sign"
+            );
+        }
+        for id in [
+            "id=\"-1\" type=\"driving\"",
+            "id=\"-2\" type=\"driving\"",
+            "id=\"-3\" type=\"driving\"",
+        ] {
+            assert!(text.contains(id), "no street with lane {id}");
+        }
+    }
+
+    #[test]
+    fn bad_specs_are_errors_not_panics() {
+        assert!(matches!(
+            generate_town(&TownSpec::new(50.0, 1)),
+            Err(TownGenError::SizeOutOfRange { .. })
+        ));
+        let mut spec = TownSpec::new(1000.0, 1);
+        spec.downtown_block_m = (50.0, 60.0);
+        assert!(matches!(
+            generate_town(&spec),
+            Err(TownGenError::BadSpec(_))
+        ));
+    }
+}
