@@ -1,6 +1,6 @@
 //! The dense route: what `interpolate_trajectory` hands the agent and the scorer measures.
 
-use crate::model::TriggerPoint;
+use crate::model::{Route, ScenarioConfig, TriggerPoint};
 use priboot_map::{Location, Waypoint};
 
 /// CARLA's `agents.navigation.local_planner.RoadOption`, with its integer values.
@@ -99,6 +99,18 @@ impl DenseRoute {
                 && !(SCENARIO_ANGLE_THRESHOLD_DEG..=360.0 - SCENARIO_ANGLE_THRESHOLD_DEG)
                     .contains(&dyaw)
         })
+    }
+}
+
+impl DenseRoute {
+    /// The route's scenarios the Leaderboard keeps (`_filter_scenarios`): those whose trigger
+    /// point passes [`Self::is_scenario_at_route`], in file order.
+    pub fn scenarios_on_route<'r>(&self, route: &'r Route) -> Vec<&'r ScenarioConfig> {
+        route
+            .scenarios
+            .iter()
+            .filter(|s| self.is_scenario_at_route(&s.trigger))
+            .collect()
     }
 }
 

@@ -67,6 +67,13 @@ fn bench2drive_six_town_route_lengths_match_carla() {
                         dense.len()
                     );
                     errors.push(err);
+                    // Bench2Drive routes are cut around their one scenario: LB keeps it.
+                    if dense.scenarios_on_route(route).len() != route.scenarios.len() {
+                        failures.push(format!(
+                            "route {}: scenario dropped by is_scenario_at_route",
+                            route.id
+                        ));
+                    }
                     if err.abs() > TOLERANCE_M {
                         failures.push(format!("route {}: {got:.3} vs {want:.3}", route.id));
                     }
@@ -83,5 +90,9 @@ fn bench2drive_six_town_route_lengths_match_carla() {
         errors.iter().sum::<f64>() / n
     );
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+    // Tighter than the bar: the plain geometric length (without the Leaderboard's 0.5 m lift of
+    // the first point) is 0.06-0.14 m short on every route and would fail this.
+    let mean_abs = errors.iter().map(|e| e.abs()).sum::<f64>() / n;
+    assert!(mean_abs < 0.02, "mean |error| {mean_abs:.3} m");
     assert_eq!(errors.len(), 35, "the six towns hold 35 Bench2Drive routes");
 }

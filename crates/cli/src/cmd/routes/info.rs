@@ -132,6 +132,18 @@ pub fn run(args: InfoArgs) -> anyhow::Result<()> {
         .iter()
         .filter(|r| matches!(r.outcome, Outcome::Planned { .. }))
         .count();
+    let no_map: Vec<&str> = by_town
+        .keys()
+        .copied()
+        .filter(|t| maps.get(t).is_none())
+        .collect();
+    if !no_map.is_empty() && planned > 0 {
+        eprintln!(
+            "note: no map in {} for {} (their routes are listed as \"no map\")",
+            maps.dir().display(),
+            no_map.join(", ")
+        );
+    }
     let failed: Vec<&Row> = rows
         .iter()
         .filter(|r| matches!(r.outcome, Outcome::Failed(_)))
@@ -213,5 +225,17 @@ fn print_csv(rows: &[Row]) {
             length,
             csv_field(&status)
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::csv_field;
+
+    #[test]
+    fn csv_fields_are_quoted_only_when_needed() {
+        assert_eq!(csv_field("Town01"), "Town01");
+        assert_eq!(csv_field("error: a, b"), "\"error: a, b\"");
+        assert_eq!(csv_field("say \"x\""), "\"say \"\"x\"\"\"");
     }
 }
