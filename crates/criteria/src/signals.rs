@@ -142,10 +142,11 @@ pub fn signals_from_map(map: &Map) -> MapSignals {
             width += wp.lane_width;
         }
         let n = lanes.len() as f64;
-        centre = Location::new(centre.x / n, centre.y / n, centre.z / n + HALF_HEIGHT_M);
+        // At lane height: scenario_runner measures 3-D distances to this centre.
+        centre = Location::new(centre.x / n, centre.y / n, centre.z / n);
         let lane_yaw = lanes[0].transform.rotation.yaw;
         let pole = Transform {
-            location: pole_location(road, sig.s, sig.t, centre.z - HALF_HEIGHT_M),
+            location: pole_location(road, sig.s, sig.t, centre.z),
             // As CARLA spawns signal actors: x axis across the lanes it faces.
             rotation: Rotation {
                 pitch: 0.0,
