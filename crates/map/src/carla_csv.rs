@@ -37,6 +37,14 @@ pub fn f6(v: f64) -> String {
     format!("{v:.6}")
 }
 
+/// A transform component as CARLA prints it: `carla.Location`/`Rotation` hold `float`.
+fn f6_32(v: f64) -> String {
+    f6(v as f32 as f64)
+}
+
+/// Line ending of the reference files (Python's csv module writes CRLF).
+pub const EOL: &str = "\r\n";
+
 /// The 17 cells of one waypoint; 17 empty cells for `None`.
 pub fn waypoint_cells(wp: Option<&Waypoint>) -> Vec<String> {
     let Some(w) = wp else {
@@ -48,12 +56,12 @@ pub fn waypoint_cells(wp: Option<&Waypoint>) -> Vec<String> {
         w.section_id.to_string(),
         w.lane_id.to_string(),
         f6(w.s),
-        f6(t.location.x),
-        f6(t.location.y),
-        f6(t.location.z),
-        f6(t.rotation.yaw),
-        f6(t.rotation.pitch),
-        f6(t.rotation.roll),
+        f6_32(t.location.x),
+        f6_32(t.location.y),
+        f6_32(t.location.z),
+        f6_32(t.rotation.yaw),
+        f6_32(t.rotation.pitch),
+        f6_32(t.rotation.roll),
         f6(w.lane_width),
         (w.is_junction as u8).to_string(),
         w.junction_id.to_string(),

@@ -2,7 +2,8 @@
 //! reference files exist: `PRIBOOT_CARLA_REF_DIR`, else ../shared/data/carla_reference.
 
 use std::collections::HashMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex, OnceLock};
 
 use priboot_map::{Map, Waypoint};
 
@@ -33,6 +34,20 @@ fn towns() -> Vec<(String, PathBuf, PathBuf)> {
     }
     assert!(!out.is_empty(), "no CARLA reference towns found");
     out
+}
+
+/// Each town is built once per test binary (the tests run in parallel threads).
+fn load(path: &Path) -> Arc<Map> {
+    type Cell = Arc<OnceLock<Arc<Map>>>;
+    static CACHE: OnceLock<Mutex<HashMap<PathBuf, Cell>>> = OnceLock::new();
+    let cell = CACHE
+        .get_or_init(Default::default)
+        .lock()
+        .unwrap()
+        .entry(path.to_path_buf())
+        .or_default()
+        .clone();
+    cell.get_or_init(|| Arc::new(Map::from_file(path).unwrap())).clone()
 }
 
 /// One CSV row with its header's column index (cheap in debug builds).
@@ -96,7 +111,7 @@ fn same_attrs(w: &Waypoint, r: &Row, p: &str) -> [bool; 4] {
 #[test]
 fn lane_samples_match_carla() {
     for (town, map_path, dir) in towns() {
-        let map = Map::from_file(&map_path).unwrap();
+        let map = load(&map_path);
         let rows = read_csv(&dir.join(format!("{town}_lane_samples_1m.csv")));
         let (mut pos, mut yaw, mut pitch, mut width) = (vec![], vec![], vec![], vec![]);
         let mut same = [0usize; 4];
@@ -185,7 +200,7 @@ fn dist_row(w: &Waypoint, r: &Row, p: &str) -> f64 {
 #[test]
 fn generate_waypoints_and_next_match_carla() {
     for (town, map_path, dir) in towns() {
-        let map = Map::from_file(&map_path).unwrap();
+        let map = load(&map_path);
         let ours = map.generate_waypoints(2.0);
         let by_key: HashMap<String, &Waypoint> = ours.iter().map(|w| (key_of(w), w)).collect();
         let rows = read_csv(&dir.join(format!("{town}_waypoints_2m.csv")));
@@ -258,7 +273,7 @@ fn generate_waypoints_and_next_match_carla() {
 #[test]
 fn topology_matches_carla() {
     for (town, map_path, dir) in towns() {
-        let map = Map::from_file(&map_path).unwrap();
+        let map = load(&map_path);
         let rows = read_csv(&dir.join(format!("{town}_topology.csv")));
         let theirs: std::collections::BTreeSet<String> = rows
             .rows()
@@ -291,7 +306,7 @@ fn get_waypoint_matches_carla() {
         ("park_", true, LaneType::PARKING),
     ];
     for (town, map_path, dir) in towns() {
-        let map = Map::from_file(&map_path).unwrap();
+        let map = load(&map_path);
         let rows = read_csv(&dir.join(format!("{town}_queries.csv")));
         for (p, project, lt) in kinds {
             let (mut same, mut n, mut resid, mut shown) = (0usize, 0usize, Vec::new(), 0);
