@@ -490,12 +490,25 @@ impl Map {
     /// ~`step` m over the lane's section, CARLA frame: for lane polygons (BEV, renderer).
     pub fn lane_borders(&self, lane_index: u32, step: f64) -> (Vec<Location>, Vec<Location>) {
         let li = &self.lanes[lane_index as usize];
+        self.lane_borders_between(lane_index, li.s0, li.s1, step)
+    }
+
+    /// As [`Map::lane_borders`], between road s `a` and `b` (clamped to the section).
+    pub fn lane_borders_between(
+        &self,
+        lane_index: u32,
+        a: f64,
+        b: f64,
+        step: f64,
+    ) -> (Vec<Location>, Vec<Location>) {
+        let li = &self.lanes[lane_index as usize];
         let road = &self.odr.roads[li.road_index as usize];
-        let len = li.s1 - li.s0;
+        let (a, b) = (a.max(li.s0), b.min(li.s1));
+        let len = (b - a).max(0.0);
         let n = ((len / step.max(0.01)).ceil() as usize).max(1);
         let (mut inner, mut outer) = (Vec::with_capacity(n + 1), Vec::with_capacity(n + 1));
         for i in 0..=n {
-            let s = li.s0 + len * i as f64 / n as f64;
+            let s = a + len * i as f64 / n as f64;
             let p = road_pose(road, s);
             let (t, w, _) = self.lane_lateral(li, s);
             let sign = if li.lane_id < 0 { -1.0 } else { 1.0 };
