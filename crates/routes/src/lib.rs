@@ -4,11 +4,14 @@
 //! - [`catalogue`]: the scenario types route files use, with their families.
 //! - [`RoutePlanner`]: keypoints → [`DenseRoute`] as CARLA's GlobalRoutePlanner and the
 //!   Leaderboard's `interpolate_trajectory` make it, on any [`RoadNetwork`] (e.g. a
-//!   `priboot_map::Map`); [`DenseRoute::leaderboard_route_length_m`] is `meta.route_length`.
+//!   `priboot_map::Map`); [`DenseRoute::leaderboard_route_length_m`] is `meta.route_length`,
+//!   [`DenseRoute::scenarios_on_route`] the scenarios the Leaderboard keeps,
+//!   [`DenseRoute::gps_route`] the GPS copy agents get.
 
 pub mod catalogue;
 mod dense;
 mod error;
+mod gps;
 mod model;
 mod network;
 mod parse;
@@ -20,6 +23,7 @@ pub use dense::{
     SCENARIO_DIST_THRESHOLD_M,
 };
 pub use error::RouteFileError;
+pub use gps::{location_to_gps, GeoReference, GpsPoint};
 pub use model::{
     Param, ParamValue, Route, RouteFile, ScenarioConfig, TriggerPoint, WeatherKeyframe,
 };
