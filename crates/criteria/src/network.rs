@@ -1,10 +1,11 @@
 //! The two map queries the criteria need, behind a trait so any world (our OpenDRIVE map,
 //! a hand-made test road) can answer them.
 //!
-//! `priboot-map` has no nearest-lane query yet (`Map::get_waypoint` is still being written),
-//! so [`MapNetwork`] carries its own: a uniform grid over lane-centre segments sampled every
-//! metre, searched ring by ring. Like libcarla's `GetClosestWaypointOnRoad` it returns the
-//! lane point nearest in 3-D among the lanes of the requested type.
+//! [`MapNetwork`] answers with `priboot_map::Map::get_waypoint`, which follows libcarla's
+//! `GetClosestWaypointOnRoad` (nearest chord of the lane segment tree, then the walk along
+//! it). The one query LB2.0 makes that can be expensive, "nearest Parking lane" on a map
+//! whose parking lanes are far away, goes through a small grid of parking-lane segments
+//! first, so a parking lane farther than the driving one is never searched for.
 
 use priboot_map::{LaneType, Location, Map, Waypoint};
 
@@ -37,9 +38,6 @@ const CELL_M: f64 = 8.0;
 struct Segment {
     a: Location,
     b: Location,
-    s_a: f64,
-    s_b: f64,
-    lane_index: u32,
 }
 
 /// Lane-centre segments of one lane type in a uniform grid (compressed rows).
@@ -168,77 +166,48 @@ impl Grid {
     }
 }
 
-/// A [`RoadNetwork`] over a `priboot_map::Map`: lanes of type Driving and Parking are indexed
-/// (the only types LB2.0's criteria query); other types answer `None`.
+/// A [`RoadNetwork`] over a `priboot_map::Map`.
 #[derive(Debug)]
 pub struct MapNetwork<'m> {
     map: &'m Map,
-    driving: Grid,
+    /// Parking-lane centre segments (every metre), to rule far parking lanes out cheaply.
     parking: Grid,
 }
 
+/// How much nearer than our 1 m chords libcarla's answer may be (its chords follow 1.8 deg
+/// of heading, its walk along them can land up to a chord away).
+const PREFILTER_MARGIN_M: f64 = 1.0;
+
 impl<'m> MapNetwork<'m> {
     pub fn new(map: &'m Map) -> MapNetwork<'m> {
-        let (mut driving, mut parking) = (Vec::new(), Vec::new());
+        let mut parking = Vec::new();
         for (k, lane) in map.lanes().iter().enumerate() {
-            let target = if lane.lane_type == LaneType::DRIVING {
-                &mut driving
-            } else if lane.lane_type == LaneType::PARKING {
-                &mut parking
-            } else {
+            if lane.lane_type != LaneType::PARKING {
                 continue;
-            };
+            }
             let len = lane.s1 - lane.s0;
             if len.is_nan() || len <= 0.0 {
                 continue;
             }
             let n = ((len / SAMPLE_STEP_M).ceil() as usize).max(1);
-            let mut prev: Option<(Location, f64)> = None;
+            let mut prev: Option<Location> = None;
             for i in 0..=n {
                 let s = lane.s0 + len * i as f64 / n as f64;
                 let p = map.waypoint_on_lane(k as u32, s).location();
-                if let Some((pa, sa)) = prev {
-                    target.push(Segment {
-                        a: pa,
-                        b: p,
-                        s_a: sa,
-                        s_b: s,
-                        lane_index: k as u32,
-                    });
+                if let Some(pa) = prev {
+                    parking.push(Segment { a: pa, b: p });
                 }
-                prev = Some((p, s));
+                prev = Some(p);
             }
         }
         MapNetwork {
             map,
-            driving: Grid::new(driving),
             parking: Grid::new(parking),
         }
     }
 
     pub fn map(&self) -> &'m Map {
         self.map
-    }
-
-    fn query(&self, loc: &Location, lane_type: LaneType, max_d: f64) -> Option<Waypoint> {
-        let mut best: Option<(&Grid, usize, f64, f64)> = None;
-        for (ty, grid) in [
-            (LaneType::DRIVING, &self.driving),
-            (LaneType::PARKING, &self.parking),
-        ] {
-            if !lane_type.intersects(ty) {
-                continue;
-            }
-            if let Some((i, t, d)) = grid.nearest(loc, max_d) {
-                if best.is_none_or(|b| d < b.3) {
-                    best = Some((grid, i, t, d));
-                }
-            }
-        }
-        let (grid, i, t, _) = best?;
-        let seg = &grid.segments[i];
-        let s = seg.s_a + t * (seg.s_b - seg.s_a);
-        Some(self.map.waypoint_on_lane(seg.lane_index, s))
     }
 }
 
@@ -257,7 +226,10 @@ fn project(p: &Location, a: &Location, b: &Location) -> (f64, f64) {
 
 impl RoadNetwork for MapNetwork<'_> {
     fn waypoint(&self, loc: &Location, lane_type: LaneType) -> Option<Waypoint> {
-        self.query(loc, lane_type, f64::INFINITY)
+        if !(loc.x.is_finite() && loc.y.is_finite() && loc.z.is_finite()) {
+            return None;
+        }
+        self.map.get_waypoint(*loc, true, lane_type)
     }
 
     fn waypoint_within(
@@ -266,9 +238,15 @@ impl RoadNetwork for MapNetwork<'_> {
         lane_type: LaneType,
         max_distance: f64,
     ) -> Option<Waypoint> {
-        // The segment distance bounds the waypoint distance up to the chord error, so filter
-        // the final answer too.
-        self.query(loc, lane_type, max_distance + 0.05)
+        if lane_type == LaneType::PARKING
+            && self
+                .parking
+                .nearest(loc, max_distance + PREFILTER_MARGIN_M)
+                .is_none()
+        {
+            return None;
+        }
+        self.waypoint(loc, lane_type)
             .filter(|w| w.location().distance(loc) <= max_distance)
     }
 

@@ -15,9 +15,11 @@ fn data(rel: &str) -> String {
 
 fn town(name: &str) -> &'static Map {
     static T01: OnceLock<Map> = OnceLock::new();
+    static T02: OnceLock<Map> = OnceLock::new();
     static T10: OnceLock<Map> = OnceLock::new();
     let cell = match name {
         "Town01" => &T01,
+        "Town02" => &T02,
         "Town10HD" => &T10,
         _ => panic!("no cache for {name}"),
     };
@@ -333,7 +335,7 @@ fn town10hd_stopping_at_the_line_passes() {
 #[test]
 fn nearest_lane_matches_carla_for_the_outside_lanes_decision() {
     let dir = std::env::var("PRIBOOT_CARLA_REF_DIR").unwrap_or_else(|_| data("carla_reference"));
-    for name in ["Town01"] {
+    for name in ["Town01", "Town02"] {
         let map = town(name);
         let net = MapNetwork::new(map);
         let text = std::fs::read_to_string(format!("{dir}/{name}_queries.csv")).unwrap();
@@ -392,7 +394,7 @@ fn nearest_lane_matches_carla_for_the_outside_lanes_decision() {
         let lane_rate = same_lane as f64 / n as f64;
         let decision_rate = same_decision as f64 / n as f64;
         println!("{name}: {n} points, same road/lane {lane_rate:.4}, same outside decision {decision_rate:.4}");
-        assert!(lane_rate > 0.97, "{name}: {lane_rate}");
+        assert!(lane_rate > 0.995, "{name}: {lane_rate}");
         assert!(decision_rate > 0.995, "{name}: {decision_rate}");
     }
 }
