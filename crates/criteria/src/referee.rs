@@ -1080,3 +1080,71 @@ mod tests {
         assert_eq!(r.finish(RunMeta::new("r", 0, t, 0.0)).status, "Perfect");
     }
 }
+
+#[cfg(test)]
+mod light_zone_tests {
+    use super::*;
+    use crate::testnet::{pose, StraightRoad};
+
+    #[test]
+    fn the_light_zone_covers_the_lane_just_before_the_stop_line() {
+        let road = StraightRoad::new();
+        let light = road.signal(42, 1.0, Location::new(1.75, 1.0, 1.0));
+        let route = road.route(150.0, 300.0);
+        let mut r = RouteCriteria::with_network(
+            road,
+            &route,
+            CriteriaConfig::PRIBOOT,
+            vec![light],
+            Vec::new(),
+        )
+        .unwrap();
+        let states = [(42u64, LightState::Yellow)];
+        let mut zone_xs = Vec::new();
+        let mut x = 150.0;
+        let mut t = 0.0;
+        while x < 230.0 {
+            t += 0.05;
+            let mut input = TickInput::ego(t, pose(x, 1.75, 0.0), Location::new(8.0, 0.0, 0.0));
+            input.traffic_lights = &states;
+            if let Some(z) = r.tick(&input).traffic_light_zone {
+                assert_eq!(
+                    z,
+                    LightZone {
+                        id: 42,
+                        state: LightState::Yellow
+                    }
+                );
+                zone_xs.push(x);
+            }
+            x += 0.4;
+        }
+        // Centre (199, 1.75) within 5 m, and the tail (x − 3.45) still on road 1.
+        let (lo, hi) = (zone_xs[0], zone_xs[zone_xs.len() - 1]);
+        assert!(
+            (lo - 194.0).abs() < 0.41 && (hi - 203.45).abs() < 0.41,
+            "{lo}..{hi}"
+        );
+        // Other lane (driving -x in lane +1 beside the stop line): not in the zone.
+        let road = StraightRoad::new();
+        let light = road.signal(42, 1.0, Location::new(1.75, 1.0, 1.0));
+        let route = road.route(190.0, 300.0);
+        let mut r = RouteCriteria::with_network(
+            road,
+            &route,
+            CriteriaConfig::PRIBOOT,
+            vec![light],
+            Vec::new(),
+        )
+        .unwrap();
+        let mut input = TickInput::ego(0.05, pose(197.0, -1.75, 180.0), Location::default());
+        input.traffic_lights = &states;
+        let out = r.tick(&input);
+        assert_eq!(out.ended, None);
+        assert_eq!(out.traffic_light_zone, None);
+        // The same spot in the right lane is in it.
+        input.ego_transform = pose(197.0, 1.75, 0.0);
+        input.game_time_s = 0.1;
+        assert!(r.tick(&input).traffic_light_zone.is_some());
+    }
+}

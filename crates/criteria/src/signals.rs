@@ -145,8 +145,15 @@ pub fn signals_from_map(map: &Map) -> MapSignals {
         // At lane height: scenario_runner measures 3-D distances to this centre.
         centre = Location::new(centre.x / n, centre.y / n, centre.z / n);
         let lane_yaw = lanes[0].transform.rotation.yaw;
+        // The map's own pose of the record when it has one (z and lane offsets included).
+        let pole_loc = map
+            .signals()
+            .iter()
+            .find(|i| !i.is_reference && i.id == sig.id && i.road_id == road.id)
+            .map(|i| i.transform.location)
+            .unwrap_or_else(|| pole_location(road, sig.s, sig.t, centre.z));
         let pole = Transform {
-            location: pole_location(road, sig.s, sig.t, centre.z),
+            location: pole_loc,
             // As CARLA spawns signal actors: x axis across the lanes it faces.
             rotation: Rotation {
                 pitch: 0.0,

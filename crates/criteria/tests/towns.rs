@@ -398,3 +398,70 @@ fn nearest_lane_matches_carla_for_the_outside_lanes_decision() {
         assert!(decision_rate > 0.995, "{name}: {decision_rate}");
     }
 }
+
+#[test]
+fn every_town_signal_gets_a_volume_before_its_junction() {
+    for (name, lights, stops) in [("Town01", 36, 0), ("Town10HD", 17, 3)] {
+        let map = town(name);
+        let net = MapNetwork::new(map);
+        let s = signals_from_map(map);
+        assert_eq!(
+            (s.traffic_lights.len(), s.stop_signs.len()),
+            (lights, stops),
+            "{name}: {:?}",
+            s.skipped
+        );
+        for l in &s.traffic_lights {
+            let p = prepare_light(l, &net);
+            assert!(!p.stop_waypoints.is_empty(), "{name} light {}", l.id);
+            for wp in &p.stop_waypoints {
+                assert!(!wp.is_junction, "{name} light {}", l.id);
+                // The stop line is at the junction entry: the next 0.5 m is in the junction.
+                assert!(
+                    net.next(wp, 0.5).is_none_or(|n| n.is_junction),
+                    "{name} light {}",
+                    l.id
+                );
+                assert!(wp.location().distance(&p.centre) < 15.0);
+            }
+        }
+        for st in &s.stop_signs {
+            let wp = net
+                .waypoint(&st.trigger_centre(), LaneType::DRIVING)
+                .unwrap();
+            assert!(
+                !wp.is_junction && wp.location().distance(&st.trigger_centre()) < 0.5,
+                "{name} stop {}",
+                st.id
+            );
+        }
+    }
+}
+
+#[test]
+fn garbage_input_neither_panics_nor_invents_events() {
+    let map = town("Town01");
+    let route = route_through(map, &town01_start(map), 0.0, 100.0);
+    let mut r = RouteCriteria::new(map, &route, CriteriaConfig::LB20).unwrap();
+    let nan = f64::NAN;
+    let bad = Transform {
+        location: Location::new(nan, f64::INFINITY, nan),
+        rotation: Rotation {
+            pitch: nan,
+            yaw: nan,
+            roll: 0.0,
+        },
+    };
+    for k in 1..50 {
+        let mut input = TickInput::ego(0.05 * k as f64, bad, Location::new(nan, nan, nan));
+        input.ego_speed_limit_kmh = nan;
+        let out = r.tick(&input);
+        assert!(out
+            .events
+            .iter()
+            .all(|e| e.kind != priboot_scoring::InfractionKind::RouteDeviation));
+    }
+    assert!(RouteCriteria::new(map, &route[..1], CriteriaConfig::LB20).is_err());
+    let rec = r.finish(RunMeta::new("RouteScenario_0_rep0", 0, 2.5, 0.1));
+    assert!(rec.status.starts_with("Failed"));
+}
