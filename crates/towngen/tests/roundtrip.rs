@@ -209,3 +209,59 @@ fn lane_changes_only_between_same_direction_lanes() {
     }
     assert!(multi > 0, "the test town should have multi-lane streets");
 }
+
+#[test]
+fn every_connecting_road_of_a_controlled_approach_is_governed_by_its_light_or_stop_sign() {
+    use priboot_map::SignalKind;
+    let (sum, map) = town(1);
+    let odr = map.opendrive();
+    let signalised: BTreeSet<i32> = odr
+        .junctions
+        .iter()
+        .filter(|j| !j.controllers.is_empty())
+        .map(|j| j.id)
+        .collect();
+    assert_eq!(signalised.len(), sum.signalised_junctions);
+    let (mut lights, mut stops) = (0, 0);
+    for road in odr.roads.iter().filter(|r| r.junction >= 0) {
+        let start = map
+            .waypoint_xodr(road.id, -1, 0.0)
+            .expect("connecting roads drive along s on lane -1");
+        let governing: Vec<_> = map
+            .signals_for_lane(&start)
+            .into_iter()
+            .filter(|(s, ahead)| s.is_reference && (0.0..=1.0).contains(ahead))
+            .collect();
+        if signalised.contains(&road.junction) {
+            assert!(
+                governing
+                    .iter()
+                    .any(|(s, _)| s.kind == SignalKind::TrafficLight),
+                "road {} of signalised junction {} has no light at its entry",
+                road.id,
+                road.junction
+            );
+            lights += 1;
+        } else if governing.iter().any(|(s, _)| s.kind == SignalKind::Stop) {
+            stops += 1;
+        }
+    }
+    assert!(lights > 0 && stops > 0, "lights {lights}, stops {stops}");
+    // Speed signs: km/h values read back as m/s, governing their direction's driving lanes.
+    let speeds: Vec<_> = map
+        .signals()
+        .iter()
+        .filter(|s| s.kind == SignalKind::SpeedLimit)
+        .collect();
+    assert_eq!(speeds.len(), sum.speed_signs);
+    for s in speeds {
+        let kmh = s.speed_limit_mps.expect("speed sign value") * 3.6;
+        assert!(
+            [30.0, 40.0, 50.0, 60.0]
+                .iter()
+                .any(|v| (v - kmh).abs() < 1e-9),
+            "{kmh} km/h"
+        );
+        assert!(!s.lanes.is_empty() && s.lanes.iter().all(|&l| (l < 0) == (s.lanes[0] < 0)));
+    }
+}
