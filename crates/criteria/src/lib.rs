@@ -47,7 +47,7 @@ pub use network::{MapNetwork, RoadNetwork};
 pub use referee::{
     EndReason, EvaluatorFailure, LightZone, RouteCriteria, RunMeta, StopZone, TickOutcome,
 };
-pub use route::RoutePath;
+pub use route::{RoutePath, EGO_SPAWN_LIFT_M};
 pub use signals::{
     signals_from_map, MapSignals, SignalActor, StopSignSpec, TrafficLightSpec, TriggerVolume,
 };

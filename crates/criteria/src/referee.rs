@@ -149,8 +149,8 @@ pub struct RouteCriteria<N: RoadNetwork> {
 }
 
 impl<'m> RouteCriteria<MapNetwork<'m>> {
-    /// Criteria for `route` on `map`, with traffic lights and stop signs built from the map's
-    /// signals ([`signals_from_map`]).
+    /// Criteria for `route` (the dense route as planned) on `map`, with traffic lights and
+    /// stop signs built from the map's signals ([`signals_from_map`]).
     pub fn new(
         map: &'m Map,
         route: &[Transform],
@@ -172,7 +172,9 @@ impl<'m> RouteCriteria<MapNetwork<'m>> {
 }
 
 impl<N: RoadNetwork> RouteCriteria<N> {
-    /// Criteria over any road network, with the given lights and stop signs.
+    /// Criteria over any road network, with the given lights and stop signs. `route` is the
+    /// dense route as planned (1 m spacing); like the Leaderboard, the criteria see its first
+    /// point lifted 0.5 m (the ego's spawn height), so do not lift it yourself.
     pub fn with_network(
         net: N,
         route: &[Transform],
@@ -180,7 +182,7 @@ impl<N: RoadNetwork> RouteCriteria<N> {
         traffic_lights: Vec<TrafficLightSpec>,
         stop_signs: Vec<StopSignSpec>,
     ) -> Result<Self, CriteriaError> {
-        let route = RoutePath::new(route)?;
+        let route = RoutePath::leaderboard(route)?;
         for (kind, list) in [
             ("traffic light", &traffic_lights),
             ("stop sign", &stop_signs),
@@ -745,6 +747,7 @@ mod tests {
         assert!(d.events.is_empty());
         let rec = r.finish(meta(&d));
         let json = serde_json::to_string(&rec).unwrap();
+        // 299 one-metre segments + the lifted first one, sqrt(1 + 0.5²).
         let expected = concat!(
             r#"{"index":3,"route_id":"RouteScenario_3_rep0","status":"Perfect","num_infractions":0,"#,
             r#""infractions":{"collisions_layout":[],"collisions_pedestrian":[],"collisions_vehicle":[],"#,
@@ -752,7 +755,7 @@ mod tests {
             r#""yield_emergency_vehicle_infractions":[],"scenario_timeouts":[],"route_dev":[],"#,
             r#""vehicle_blocked":[],"route_timeout":[]},"#,
             r#""scores":{"score_route":100.0,"score_penalty":1.0,"score_composed":100.0},"#,
-            r#""meta":{"route_length":300.0,"duration_game":"#,
+            r#""meta":{"route_length":300.118,"duration_game":"#,
         );
         let expected = format!(
             "{expected}{},\"duration_system\":12.346}}}}",
@@ -787,10 +790,11 @@ mod tests {
                 messages::python_float_repr(round_to(x, 3))
             )]
         );
-        // Stopped at x = 100.4: point 100 of 300 passed.
-        assert_eq!(rec.scores.score_route, 33.33);
+        // Stopped at x = 100.4: point 100 passed; the first point sits 0.5 m up (the ego's
+        // spawn lift), so its segment is 1.118 m: 100.118 / 300.118.
+        assert_eq!(rec.scores.score_route, 33.36);
         assert_eq!(rec.scores.score_penalty, 1.0);
-        assert_eq!(rec.scores.score_composed, 33.33);
+        assert_eq!(rec.scores.score_composed, 33.36);
     }
 
     #[test]

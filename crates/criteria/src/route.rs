@@ -6,6 +6,11 @@ use crate::geom::{carla_distance, dot, sub};
 use priboot_map::{Location, Transform};
 use priboot_scoring::messages::round_to;
 
+/// The Leaderboard spawns the ego at the route's first transform raised by this much, and
+/// raises it *in place* (`route[0][0].location.z += 0.5`), so every criterion and
+/// `meta.route_length` see the first point 0.5 m up.
+pub const EGO_SPAWN_LIFT_M: f64 = 0.5;
+
 #[derive(Debug, Clone)]
 pub struct RoutePath {
     transforms: Vec<Transform>,
@@ -17,7 +22,18 @@ pub struct RoutePath {
 }
 
 impl RoutePath {
-    /// Needs at least two points and a positive length (scenario_runner divides by it).
+    /// The route as the Leaderboard's criteria hold it: `route` as planned, with the first
+    /// point lifted by [`EGO_SPAWN_LIFT_M`].
+    pub fn leaderboard(route: &[Transform]) -> Result<RoutePath, CriteriaError> {
+        let mut lifted = route.to_vec();
+        if let Some(first) = lifted.first_mut() {
+            first.location.z += EGO_SPAWN_LIFT_M;
+        }
+        RoutePath::new(&lifted)
+    }
+
+    /// The route exactly as given. Needs at least two points and a positive length
+    /// (scenario_runner divides by it).
     pub fn new(route: &[Transform]) -> Result<RoutePath, CriteriaError> {
         if route.len() < 2 {
             return Err(CriteriaError::RouteTooShort {

@@ -147,7 +147,10 @@ fn town01_scripted_route_finishes_perfect() {
     let o = drive(&mut r, &route, 200.0, LightState::Green, |_, _| 8.0);
     assert_eq!(o.ended, Some(EndReason::Completed));
     assert!(o.events.is_empty(), "{:#?}", o.events);
-    let expected_len: f64 = route
+    // The Leaderboard's length: the first point lifted 0.5 m, single-precision segments.
+    let mut lifted = route.clone();
+    lifted[0].location.z += EGO_SPAWN_LIFT_M;
+    let expected_len: f64 = lifted
         .windows(2)
         .map(|w| carla_distance(&w[0].location, &w[1].location))
         .sum();
@@ -464,4 +467,57 @@ fn garbage_input_neither_panics_nor_invents_events() {
     assert!(RouteCriteria::new(map, &route[..1], CriteriaConfig::LB20).is_err());
     let rec = r.finish(RunMeta::new("RouteScenario_0_rep0", 0, 2.5, 0.1));
     assert!(rec.status.starts_with("Failed"));
+}
+
+/// `meta.route_length` of real Bench2Drive routes: planned with `priboot-routes`, measured by
+/// the criteria (first point lifted 0.5 m, single-precision segment lengths), against what
+/// CARLA's Leaderboard recorded in the results files.
+#[test]
+fn route_length_matches_the_recorded_bench2drive_lengths() {
+    use priboot_routes::{read_route_file, RoutePlanner};
+    let mut recorded = std::collections::BTreeMap::new();
+    for f in [
+        "b2d_pdm_lite_eval_bench2drive220_0.json",
+        "b2d_tfpp_eval_bench2drive220_0.json",
+        "b2dzoo_VAD_merged.json",
+    ] {
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(data(&format!("results/{f}"))).unwrap())
+                .unwrap();
+        for rec in v["_checkpoint"]["records"].as_array().unwrap() {
+            let id = rec["route_id"]
+                .as_str()
+                .unwrap()
+                .trim_start_matches("RouteScenario_")
+                .split("_rep")
+                .next()
+                .unwrap()
+                .to_string();
+            recorded.insert(id, rec["meta"]["route_length"].as_f64().unwrap());
+        }
+    }
+    let file = read_route_file(std::path::Path::new(&data("routes/bench2drive220.xml"))).unwrap();
+    let (mut n, mut exact) = (0, 0);
+    for name in ["Town01", "Town02", "Town10HD"] {
+        let map = town(name);
+        let planner = RoutePlanner::new(map);
+        for route in file.routes.iter().filter(|r| r.town == name) {
+            let dense = planner.plan(&route.keypoints).unwrap();
+            let transforms: Vec<Transform> =
+                dense.points.iter().map(|p| p.waypoint.transform).collect();
+            let r = RouteCriteria::new(map, &transforms, CriteriaConfig::BENCH2DRIVE).unwrap();
+            let want = recorded[&route.id];
+            let got = r.route_length_m();
+            println!("route {} {name}: {got:.3} vs recorded {want:.3}", route.id);
+            assert!(
+                (got - want).abs() <= 0.0015,
+                "route {}: {got} vs {want}",
+                route.id
+            );
+            n += 1;
+            exact += (got == want) as u32;
+        }
+    }
+    println!("{exact} of {n} exact");
+    assert!(n >= 12 && exact * 10 >= n * 9, "{exact} of {n}");
 }
