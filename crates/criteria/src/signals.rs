@@ -21,7 +21,7 @@ pub struct TriggerVolume {
 /// A traffic light or stop sign actor.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SignalActor {
-    /// Actor id: used in messages ("Agent ran a red light <id>") and in tick states.
+    /// Actor id: used in messages (`Agent ran a red light <id>`) and in tick states.
     pub id: u64,
     /// The OpenDRIVE signal id it was built from (empty when hand-made).
     pub xodr_id: String,
