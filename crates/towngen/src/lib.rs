@@ -8,6 +8,16 @@
 //! connecting roads, speed-limit signs (type 274, km/h) and crosswalk objects. The same spec
 //! always gives byte-identical text.
 //!
+//! ```
+//! use priboot_towngen::{generate_town_with_summary, parse_size, TownSpec};
+//! let spec = TownSpec::new(parse_size("500m")?, 1);
+//! let (xodr, summary) = generate_town_with_summary(&spec)?;
+//! assert!(xodr.starts_with("<?xml") && summary.junctions > 0);
+//! # Ok::<(), priboot_towngen::TownGenError>(())
+//! ```
+//!
+//! `TownSpec::default()` is the project's default town: 2 km, seed 1.
+//!
 //! Layout of the crate: `spec` (inputs, errors), `layout` (the seeded plan), `build` (OpenDRIVE
 //! records), `xodr` (text), with `geom` and `profile` as helpers.
 
