@@ -1,5 +1,6 @@
 //! The dense route: what `interpolate_trajectory` hands the agent and the scorer measures.
 
+use crate::carla_math::carla_distance;
 use crate::model::{Route, ScenarioConfig, TriggerPoint};
 use priboot_map::{Location, Waypoint};
 
@@ -66,7 +67,8 @@ impl DenseRoute {
         self.points.is_empty()
     }
 
-    /// Sum of 3-D distances between consecutive points, metres, unrounded.
+    /// Sum of 3-D distances between consecutive points (each in single precision, as CARLA's
+    /// `Location` arithmetic), metres, unrounded.
     pub fn length_m(&self) -> f64 {
         path_length(self.points.iter().map(RoutePoint::location))
     }
@@ -120,7 +122,7 @@ fn path_length(mut it: impl Iterator<Item = Location>) -> f64 {
     };
     let mut total = 0.0;
     for l in it {
-        total += l.distance(&prev);
+        total += carla_distance(&l, &prev);
         prev = l;
     }
     total

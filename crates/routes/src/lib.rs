@@ -8,6 +8,7 @@
 //!   [`DenseRoute::scenarios_on_route`] the scenarios the Leaderboard keeps,
 //!   [`DenseRoute::gps_route`] the GPS copy agents get.
 
+mod carla_math;
 pub mod catalogue;
 mod dense;
 mod error;

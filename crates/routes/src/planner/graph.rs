@@ -12,6 +12,7 @@
 //!   place (networkx `DiGraph.add_edge`), keeping its position among the successors.
 
 use super::RESOLUTION_M;
+use crate::carla_math::carla_distance;
 use crate::network::RoadNetwork;
 use priboot_map::{LaneType, Location, Waypoint};
 use std::collections::HashMap;
@@ -320,10 +321,10 @@ fn sample_segments<M: RoadNetwork + ?Sized>(map: &M) -> Vec<Segment> {
         let end = exit.transform.location;
         let mut path = Vec::new();
         let first = map.next(&entry, RESOLUTION_M).first().copied();
-        if entry.transform.location.distance(&end) > RESOLUTION_M {
+        if carla_distance(&entry.transform.location, &end) > RESOLUTION_M {
             let mut w = first;
             while let Some(cur) = w {
-                if cur.transform.location.distance(&end) <= RESOLUTION_M {
+                if carla_distance(&cur.transform.location, &end) <= RESOLUTION_M {
                     break;
                 }
                 path.push(cur);

@@ -5,6 +5,7 @@
 
 use super::graph::{lane_key, EdgeKind, Graph, NodeId};
 use super::{PlanError, RESOLUTION_M};
+use crate::carla_math::carla_distance;
 use crate::dense::RoadOption;
 use crate::network::RoadNetwork;
 use priboot_map::{Location, Waypoint};
@@ -151,7 +152,7 @@ fn closest(to: &Waypoint, list: &[Waypoint]) -> usize {
     let mut best = f64::INFINITY;
     let mut bi = 0;
     for (i, w) in list.iter().enumerate() {
-        let d = w.transform.location.distance(&p);
+        let d = carla_distance(&w.transform.location, &p);
         if d < best {
             best = d;
             bi = i;
@@ -206,7 +207,7 @@ pub(crate) fn trace<M: RoadNetwork + ?Sized>(
             current = *w;
             out.push((current, option));
             if last_edge {
-                if w.transform.location.distance(&destination) < 2.0 * RESOLUTION_M {
+                if carla_distance(&w.transform.location, &destination) < 2.0 * RESOLUTION_M {
                     break;
                 }
                 if lane_key(&current) == dest_lane && start > closest(&destination_wp, &path) {
