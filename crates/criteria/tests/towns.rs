@@ -521,3 +521,68 @@ fn route_length_matches_the_recorded_bench2drive_lengths() {
     println!("{exact} of {n} exact");
     assert!(n >= 12 && exact * 10 >= n * 9, "{exact} of {n}");
 }
+
+/// Overtaking through the opposite lane of a real two-way road counts as outside the route
+/// lanes (the lane-yaw jump toggles the wrong-lane state), unless a scenario switched the
+/// wrong-direction test off.
+#[test]
+fn town01_driving_in_the_opposite_lane_is_counted() {
+    let map = town("Town01");
+    let route = route_through(map, &town01_start(map), 0.0, 400.0);
+    // Route points whose lane has an opposite-direction lane on its left, away from junctions.
+    let net = MapNetwork::new(map);
+    let ok: Vec<bool> = route
+        .iter()
+        .map(|t| {
+            let wp = net.waypoint(&t.location, LaneType::DRIVING).unwrap();
+            !wp.is_junction
+                && map
+                    .left_lane(&wp)
+                    .is_some_and(|l| l.lane_type == LaneType::DRIVING && l.lane_id * wp.lane_id < 0)
+        })
+        .collect();
+    let a = (0..ok.len() - 60)
+        .find(|&i| ok[i..i + 60].iter().all(|&b| b))
+        .expect("60 m of two-way road");
+    let (from, to) = (a as f64 + 10.0, a as f64 + 50.0);
+    for (switch, want_m) in [(None, 40.0), (Some(false), 0.0)] {
+        let mut r = RouteCriteria::new(map, &route, CriteriaConfig::LB20).unwrap();
+        let hooks: Vec<ScenarioHook> = switch
+            .map(ScenarioHook::SwitchWrongDirectionTest)
+            .into_iter()
+            .collect();
+        let (mut t, mut s) = (0.0, 0.0);
+        let mut first = true;
+        loop {
+            t += 0.05;
+            s += 0.4;
+            let mut pose = pose_at(&route, s);
+            if (from..to).contains(&s) {
+                // 4 m to the driver's left (CARLA's frame is left-handed: left = (sin, -cos)).
+                let (sy, cy) = pose.rotation.yaw.to_radians().sin_cos();
+                pose.location.x += 4.0 * sy;
+                pose.location.y -= 4.0 * cy;
+            }
+            let f = pose.forward();
+            let mut input = TickInput::ego(t, pose, Location::new(8.0 * f.x, 8.0 * f.y, 0.0));
+            if first {
+                input.hooks = &hooks;
+                first = false;
+            }
+            if r.tick(&input).ended.is_some() {
+                break;
+            }
+            assert!(t < 100.0);
+        }
+        let got = r.outside_route_lanes().map(|(m, _)| m).unwrap_or(0.0);
+        assert!(
+            (got - want_m).abs() <= 1.5,
+            "switch {switch:?}: {got} m, want {want_m}"
+        );
+        let rec = r.finish(RunMeta::new("RouteScenario_2_rep0", 2, t, 1.0));
+        assert_eq!(
+            rec.status,
+            if want_m > 0.0 { "Completed" } else { "Perfect" }
+        );
+    }
+}
