@@ -1,1 +1,35 @@
-//! priboot-agents: agents for the simulator (work in progress).
+//! `priboot-agents`: agents for the priboot simulator.
+//!
+//! - [`Autopilot`]: the paper's "Autopilot" baseline, CARLA's BasicAgent at 30 km/h.
+//! - [`StandStill`]: holds the brake (a test agent: the route ends "Agent got blocked").
+//! - [`by_name`]: the agents the CLI offers.
+
+mod autopilot;
+
+pub use autopilot::Autopilot;
+use priboot_sim::{Agent, Control, Observation};
+
+/// Holds the brake forever.
+#[derive(Debug, Default, Clone)]
+pub struct StandStill;
+
+impl Agent for StandStill {
+    fn name(&self) -> &str {
+        "standstill"
+    }
+    fn run_step(&mut self, _obs: &Observation<'_>) -> Control {
+        Control::brake(1.0)
+    }
+}
+
+/// Names accepted by [`by_name`].
+pub const AGENT_NAMES: [&str; 2] = ["autopilot", "standstill"];
+
+/// A new agent by CLI name; `None` for unknown names.
+pub fn by_name(name: &str) -> Option<Box<dyn Agent>> {
+    match name {
+        "autopilot" => Some(Box::new(Autopilot::new())),
+        "standstill" => Some(Box::new(StandStill)),
+        _ => None,
+    }
+}

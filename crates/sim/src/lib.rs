@@ -7,10 +7,12 @@
 //!   the [`priboot_snapshot::WorldSnapshot`] the BEV and agents read.
 //! - [`LaneGraph`]: lane-centre polylines built once per map (the step never queries the map).
 
+pub mod agent;
 pub mod blueprints;
 pub mod ego;
 pub mod geom;
 pub mod lanes;
+pub mod runner;
 pub mod signals;
 pub mod traffic;
 pub mod walkers;
@@ -19,3 +21,5 @@ pub mod world;
 pub use ego::{Control, EgoState, VehicleParams};
 pub use lanes::{LaneGraph, LanePath, LanePosition};
 pub use world::{CollisionEvent, MapContext, StepReport, World, WorldConfig, DT_S, EGO_ID};
+pub use agent::{Agent, AgentFactory, Observation, RouteFollower};
+pub use runner::{run_route, RouteRun, RunConfig};

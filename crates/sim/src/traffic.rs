@@ -405,8 +405,11 @@ pub fn update_vehicle(
     me.seg = seg;
     me.pose = [pt[0], pt[1], pt[2], yaw];
     // Never drive into the ego: hold position instead (the ego is a solid body).
+    // (Only when the ego is ahead: an ego touching its rear must not freeze it.)
     if let (Some(ego), Some(old)) = (ctx.ego, old) {
-        if me.obb().overlaps(&ego.obb) {
+        let (s, c) = me.pose[3].to_radians().sin_cos();
+        let ahead = c * (ego.obb.cx - me.pose[0]) + s * (ego.obb.cy - me.pose[1]) > 0.0;
+        if ahead && me.obb().overlaps(&ego.obb) {
             me.path = old.0;
             me.d = old.1;
             me.seg = old.2;

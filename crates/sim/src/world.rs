@@ -415,8 +415,9 @@ impl World {
                 let (pt, yaw, _) = path.pose_at(d, 0);
                 let (kind, ext) = PROPS[self.rng.gen_range(0..PROPS.len())];
                 // At the outer edge of the sidewalk, clear of the road.
+                // Right of travel is the outer side for both lane signs (right-hand traffic).
                 let off = (0.5 * path.width - ext[1]).max(0.0);
-                let sign = if path.lane_id < 0 { 1.0 } else { -1.0 };
+                let sign = 1.0;
                 let (s, c) = yaw.to_radians().sin_cos();
                 let id = self.take_id();
                 self.statics.push(StaticObject {

@@ -1,0 +1,252 @@
+//! One Leaderboard 2.0 route in the world: spawn the ego at the route start, tick agent →
+//! world → criteria at 20 Hz until the referee ends the route, and write its record.
+
+use crate::agent::{Agent, Observation, RouteFollower};
+use crate::world::{MapContext, World, WorldConfig, DT_S};
+use priboot_bev::{BevConfig, BevRenderer, Preset, RgbImage};
+use priboot_criteria::{
+    CollisionEvent as RefCollision, CriteriaConfig, EndReason, Infraction, LightState, RouteCriteria, RunMeta,
+    TickInput,
+};
+use priboot_map::{Location, Rotation, Transform};
+use priboot_routes::{DenseRoute, RoutePoint};
+use priboot_scoring::results::RouteRecord;
+use priboot_snapshot::{StopZone, TrafficLightState, Vec3};
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Settings of one route run.
+#[derive(Clone, Debug)]
+pub struct RunConfig {
+    pub world: WorldConfig,
+    pub criteria: CriteriaConfig,
+    /// Record the ego trajectory (for the replay plot).
+    pub record_trajectory: bool,
+    /// Keep a BEV frame every this many ticks for the replay GIF (0 = none).
+    pub gif_every: u64,
+    /// Hard stop in ticks, beyond the criteria's own route timeout (a safety net).
+    pub max_ticks: u64,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        RunConfig {
+            world: WorldConfig::default(),
+            criteria: CriteriaConfig::LB20,
+            record_trajectory: false,
+            gif_every: 0,
+            max_ticks: 20 * 3600 * 4,
+        }
+    }
+}
+
+/// What a route run produced.
+#[derive(Clone, Debug)]
+pub struct RouteRun {
+    pub record: RouteRecord,
+    pub end: Option<EndReason>,
+    pub ticks: u64,
+    /// Every event, with where and when (for the replay plot).
+    pub infractions: Vec<Infraction>,
+    /// Ego (x, y) per tick when recorded.
+    pub trajectory: Vec<[f64; 2]>,
+    /// Downsampled BEV frames when asked for.
+    pub frames: Vec<RgbImage>,
+}
+
+#[derive(Default)]
+struct Progress {
+    end: Option<EndReason>,
+    ticks: u64,
+    infractions: Vec<Infraction>,
+    trajectory: Vec<[f64; 2]>,
+    frames: Vec<RgbImage>,
+}
+
+fn light_state(s: TrafficLightState) -> LightState {
+    match s {
+        TrafficLightState::Red => LightState::Red,
+        TrafficLightState::Yellow => LightState::Yellow,
+        TrafficLightState::Green => LightState::Green,
+        TrafficLightState::Off => LightState::Off,
+        TrafficLightState::Unknown => LightState::Unknown,
+    }
+}
+
+/// Runs `route` (already planned) with `agent`. `route_id` is `RouteScenario_<id>_rep<k>`.
+pub fn run_route(
+    ctx: &Arc<MapContext>,
+    route: &DenseRoute,
+    route_id: &str,
+    index: i64,
+    agent: &mut dyn Agent,
+    cfg: &RunConfig,
+) -> Result<RouteRun, priboot_criteria::CriteriaError> {
+    let started = Instant::now();
+    let transforms: Vec<Transform> = route.points.iter().map(|p| p.waypoint.transform).collect();
+    let mut referee = RouteCriteria::new(&ctx.map, &transforms, cfg.criteria)?;
+    let start = transforms[0];
+    let mut world = World::new(Arc::clone(ctx), cfg.world.clone(), start);
+    let points: &[RoutePoint] = &route.points;
+    agent.setup(points);
+    let mut bev = (agent.wants_bev() || cfg.gif_every > 0)
+        .then(|| BevRenderer::new(&ctx.map, BevConfig::new(Preset::Faithful)));
+    let mut bev_img: Option<RgbImage> = None;
+    let mut follower = RouteFollower::default();
+    let mut snap = world.snapshot();
+    let mut run = Progress::default();
+    let mut lights: Vec<(u64, LightState)> = Vec::new();
+    let mut speeds: Vec<f64> = Vec::new();
+    let mut stop_zone: Option<StopZone> = None;
+    loop {
+        // Observation (the agent acts on the state after the previous tick).
+        follower.truncate(points, world.ego());
+        world.snapshot_into(&mut snap);
+        snap.route.clear();
+        snap.route.extend(
+            follower
+                .remaining(points)
+                .iter()
+                .take(crate::agent::TARGET_INDEX * 4)
+                .map(|p| Vec3::from(p.location())),
+        );
+        snap.stop_zone = stop_zone.clone();
+        if let Some(b) = bev.as_mut() {
+            if agent.wants_bev() || (cfg.gif_every > 0 && run.ticks % cfg.gif_every == 0) {
+                let img = b.render_rgb(&snap);
+                if cfg.gif_every > 0 && run.ticks % cfg.gif_every == 0 {
+                    run.frames.push(img.clone());
+                }
+                bev_img = Some(img);
+            }
+        }
+        let speed_limit_kmh = ego_speed_limit_kmh(&world);
+        let control = {
+            let obs = Observation {
+                world: &world,
+                snapshot: &snap,
+                ego: world.ego(),
+                route: follower.remaining(points),
+                command: follower.command(points),
+                target_point: follower.target_point(points, world.ego()),
+                speed_limit_kmh,
+                block_time_s: follower.block_time_s,
+                speed_mps: follower.speed_mps,
+                time_s: world.time_s(),
+                bev: if agent.wants_bev() { bev_img.as_ref() } else { None },
+            };
+            agent.run_step(&obs)
+        };
+        follower.update_block_time(DT_S);
+        let v_before = world.ego().velocity();
+        let collisions = world.step(control).collisions.clone();
+        follower.update_speed(world.ego(), DT_S);
+        run.ticks += 1;
+        if let Some(id) = std::env::var("PRIBOOT_SIM_TRACE").ok().and_then(|v| v.parse::<u64>().ok()) {
+            let e = world.ego();
+            for v in world.vehicles().iter().filter(|v| v.id == id) {
+                let (s, c) = e.yaw_deg.to_radians().sin_cos();
+                let fwd = c * (v.pose[0] - e.x) + s * (v.pose[1] - e.y);
+                eprintln!("t={:.2} trace {} fwd_of_ego {:.2} speed {:.2} ego_speed {:.2} reason {:?} path {} ego_lane {:?}", world.time_s(), id, fwd, v.speed_mps, e.speed_mps, v.reason, v.path, world.ego_lane().map(|l| l.path));
+            }
+        }
+        if cfg.record_trajectory {
+            run.trajectory.push([world.ego().x, world.ego().y]);
+        }
+
+        // Referee.
+        let e = world.ego();
+        // A solid hit stops the ego inside the step; the collision sensor fires while it
+        // still moves, so the referee sees the speed before the impact on such ticks.
+        let (vx, vy) = if collisions.is_empty() { e.velocity() } else { v_before };
+        let ego_transform = Transform {
+            location: Location::new(e.x, e.y, e.z),
+            rotation: Rotation {
+                pitch: 0.0,
+                yaw: e.yaw_deg,
+                roll: 0.0,
+            },
+        };
+        lights.clear();
+        lights.extend(world.signals().light_states().map(|(id, s)| (id, light_state(s))));
+        speeds.clear();
+        speeds.extend(world.vehicles().iter().map(|v| v.speed_mps));
+        let refs: Vec<RefCollision> = collisions
+            .iter()
+            .map(|c| RefCollision {
+                other_id: c.other_id,
+                other_type_id: &c.other_type_id,
+            })
+            .collect();
+        let ext = world.ego_params().extent;
+        let input = TickInput {
+            game_time_s: world.time_s(),
+            ego_transform,
+            ego_velocity: Location::new(vx, vy, 0.0),
+            ego_extent: Location::new(ext[0], ext[1], ext[2]),
+            ego_speed_limit_kmh: ego_speed_limit_kmh(&world),
+            collisions: &refs,
+            traffic_lights: &lights,
+            background_speeds_mps: &speeds,
+            hooks: &[],
+        };
+        let out = referee.tick(&input);
+        run.infractions.extend(out.events);
+        stop_zone = out.active_stop_zone.map(|z| stop_polygon(&z));
+        if let Some(end) = out.ended {
+            run.end = Some(end);
+            break;
+        }
+        if run.ticks >= cfg.max_ticks {
+            break;
+        }
+    }
+    if std::env::var_os("PRIBOOT_SIM_DEBUG").is_some() {
+        let e = world.ego();
+        for v in world.vehicles() {
+            let d = (v.pose[0] - e.x).hypot(v.pose[1] - e.y);
+            if d < 40.0 {
+                eprintln!("vehicle {} at {:.1} m: speed {:.2} reason {:?} path {} d {:.1}", v.id, d, v.speed_mps, v.reason, v.path, v.d);
+            }
+        }
+        for w in world.walkers() {
+            let d = (w.pose[0] - e.x).hypot(w.pose[1] - e.y);
+            if d < 40.0 {
+                eprintln!("walker {} at {:.1} m: {:?}", w.id, d, w.mode);
+            }
+        }
+    }
+    let meta = RunMeta::new(route_id, index, world.time_s(), started.elapsed().as_secs_f64());
+    Ok(RouteRun {
+        record: referee.finish(meta),
+        end: run.end,
+        ticks: run.ticks,
+        infractions: run.infractions,
+        trajectory: run.trajectory,
+        frames: run.frames,
+    })
+}
+
+/// The ego's speed limit: its lane's, else CARLA's town default of 30 km/h.
+pub fn ego_speed_limit_kmh(world: &World) -> f64 {
+    world
+        .ego_lane()
+        .and_then(|lp| world.graph().path(lp.path).speed_limit_mps)
+        .map(|v| v * 3.6)
+        .unwrap_or(30.0)
+}
+
+fn stop_polygon(z: &priboot_criteria::StopZone) -> StopZone {
+    let t = &z.transform;
+    let c = priboot_criteria::geom::transform_point(t, &z.trigger.location);
+    let (s, co) = t.rotation.yaw.to_radians().sin_cos();
+    let (ex, ey) = (z.trigger.extent.x, z.trigger.extent.y);
+    let polygon = [(ex, ey), (ex, -ey), (-ex, -ey), (-ex, ey)]
+        .iter()
+        .map(|&(a, b)| Vec3::new(c.x + co * a - s * b, c.y + s * a + co * b, c.z))
+        .collect();
+    StopZone {
+        stop_id: z.id,
+        polygon,
+    }
+}
