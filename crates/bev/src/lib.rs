@@ -21,6 +21,8 @@
 //! with the lane network, not with the town's area.
 
 mod config;
+mod coverage;
+pub mod demo;
 mod error;
 mod image;
 mod layers;

@@ -1,6 +1,5 @@
-//! A small scanline polygon filler (non-zero winding), deterministic, with two outputs:
-//! binary pixel-centre sampling (the original's hard-edged masks) and area coverage from
-//! sub-scanlines with exact horizontal coverage (anti-aliased rendering at the network size).
+//! A small scanline polygon filler (non-zero winding, pixel-centre sampling), deterministic:
+//! the original's hard-edged masks at full size, as layer bits or painter's layer indices.
 //!
 //! tiny-skia would do the job but pays per-shape setup and RGBA blending we don't need; a
 //! BEV is thousands of tiny convex-ish shapes written as layer bits or coverage.
@@ -22,7 +21,6 @@ pub struct Rasterizer {
     active: Vec<u32>,
     xs: Vec<(f32, i8)>,
     spans: Vec<(f32, f32)>,
-    acc: Vec<f32>,
 }
 
 impl Rasterizer {
@@ -112,6 +110,20 @@ impl Rasterizer {
         }
     }
 
+    /// Painter's fill: writes `value` into every pixel whose centre lies in the polygon.
+    pub fn fill_value(&mut self, pts: &[[f32; 2]], buf: &mut [u8], cols: usize, rows: usize, value: u8) {
+        self.scan(pts, rows, 1, |row, spans| {
+            let line = &mut buf[row * cols..(row + 1) * cols];
+            for &(x0, x1) in spans {
+                let c0 = (x0 - 0.5).ceil().clamp(0.0, cols as f32) as usize;
+                let c1 = (x1 - 0.5).ceil().clamp(0.0, cols as f32) as usize;
+                if c0 < c1 {
+                    line[c0..c1].fill(value);
+                }
+            }
+        });
+    }
+
     /// Binary fill: sets (or, with `erase`, clears) `bit` in every pixel whose centre lies in
     /// the polygon. `buf` is `rows x cols`, row-major.
     pub fn fill_bits(&mut self, pts: &[[f32; 2]], buf: &mut [u16], cols: usize, rows: usize, bit: u16, erase: bool) {
@@ -131,68 +143,6 @@ impl Rasterizer {
                 }
             }
         });
-    }
-
-    /// Coverage fill: the polygon's area coverage of each pixel (from `sub` sample lines per
-    /// row, exact along x) is merged into `cov` by `max`, so shapes of one layer that overlap
-    /// form their union without exceeding 1. Returns the touched bounding box
-    /// (c0, r0, c1, r1), empty when c0 >= c1.
-    pub fn fill_coverage(&mut self, pts: &[[f32; 2]], cov: &mut [f32], cols: usize, rows: usize, sub: usize) -> (usize, usize, usize, usize) {
-        let mut acc = std::mem::take(&mut self.acc);
-        if acc.len() < cols + 1 {
-            acc.resize(cols + 1, 0.0);
-        }
-        let w = 1.0 / sub as f32;
-        let colsf = cols as f32;
-        let mut bbox = (usize::MAX, usize::MAX, 0usize, 0usize);
-        self.scan(pts, rows, sub, |row, spans| {
-            let (mut lo, mut hi) = (usize::MAX, 0usize);
-            for &(x0, x1) in spans {
-                let x0 = x0.clamp(0.0, colsf);
-                let x1 = x1.clamp(0.0, colsf);
-                if x1 <= x0 {
-                    continue;
-                }
-                let i0 = x0 as usize;
-                let i1 = (x1 as usize).min(cols);
-                lo = lo.min(i0);
-                if i0 == i1 {
-                    acc[i0] += (x1 - x0) * w;
-                    hi = hi.max(i0 + 1);
-                } else {
-                    acc[i0] += (i0 as f32 + 1.0 - x0) * w;
-                    for a in &mut acc[i0 + 1..i1] {
-                        *a += w;
-                    }
-                    if i1 < cols {
-                        acc[i1] += (x1 - i1 as f32) * w;
-                        hi = hi.max(i1 + 1);
-                    } else {
-                        hi = hi.max(i1);
-                    }
-                }
-            }
-            if lo >= hi {
-                return;
-            }
-            let line = &mut cov[row * cols + lo..row * cols + hi];
-            for (c, a) in line.iter_mut().zip(acc[lo..hi].iter_mut()) {
-                if *a > *c {
-                    *c = *a;
-                }
-                *a = 0.0;
-            }
-            bbox.0 = bbox.0.min(lo);
-            bbox.2 = bbox.2.max(hi);
-            bbox.1 = bbox.1.min(row);
-            bbox.3 = bbox.3.max(row + 1);
-        });
-        self.acc = acc;
-        if bbox.0 == usize::MAX {
-            (0, 0, 0, 0)
-        } else {
-            bbox
-        }
     }
 }
 
@@ -235,36 +185,5 @@ mod tests {
         let mut buf = vec![0u16; 10 * 10];
         r.fill_bits(&[[-50.0, -50.0], [50.0, -50.0], [50.0, 50.0], [-50.0, 50.0]], &mut buf, 10, 10, 1, false);
         assert_eq!(count(&buf), 100);
-        let mut cov = vec![0f32; 100];
-        r.fill_coverage(&[[-5.0, -5.0], [50.0, -5.0], [50.0, 50.0]], &mut cov, 10, 10, 4);
-        assert!(cov.iter().all(|&c| (0.0..=1.0001).contains(&c)));
-    }
-
-    #[test]
-    fn coverage_is_area() {
-        let mut r = Rasterizer::new();
-        let mut cov = vec![0f32; 10 * 10];
-        // Half-pixel offsets: x from 1.25 to 3.5, y from 2.0 to 4.0.
-        r.fill_coverage(&[[1.25, 2.0], [3.5, 2.0], [3.5, 4.0], [1.25, 4.0]], &mut cov, 10, 10, 4);
-        let total: f32 = cov.iter().sum();
-        assert!((total - 2.25 * 2.0).abs() < 1e-4, "{total}");
-        assert!((cov[2 * 10 + 1] - 0.75).abs() < 1e-5);
-        assert!((cov[2 * 10 + 3] - 0.5).abs() < 1e-5);
-        assert!((cov[2 * 10 + 2] - 1.0).abs() < 1e-5);
-        // A triangle's total coverage approximates its area.
-        let mut cov = vec![0f32; 10 * 10];
-        r.fill_coverage(&[[0.0, 0.0], [8.0, 0.0], [0.0, 8.0]], &mut cov, 10, 10, 4);
-        let total: f32 = cov.iter().sum();
-        assert!((total - 32.0).abs() < 0.1, "{total}");
-    }
-
-    #[test]
-    fn overlapping_shapes_of_a_layer_merge_without_exceeding_one() {
-        let mut r = Rasterizer::new();
-        let mut cov = vec![0f32; 10 * 10];
-        let sq = [[1.0, 1.0], [5.0, 1.0], [5.0, 5.0], [1.0, 5.0]];
-        r.fill_coverage(&sq, &mut cov, 10, 10, 4);
-        r.fill_coverage(&sq, &mut cov, 10, 10, 4);
-        assert!((cov.iter().sum::<f32>() - 16.0).abs() < 1e-4);
     }
 }

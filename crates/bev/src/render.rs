@@ -9,14 +9,12 @@ use priboot_snapshot::WorldSnapshot;
 use crate::config::BevConfig;
 use crate::image::RgbImage;
 use crate::layers::{Layer, LAYER_COUNT};
+use crate::coverage::CoverageAccumulator;
 use crate::raster::Rasterizer;
 use crate::resize::{area_resize, normalize_crop, IMAGENET_MEAN, IMAGENET_STD};
 use crate::scene::Scene;
 use crate::statics::StaticLayers;
 use crate::view::{Grid, View, FULL_COLS, FULL_ROWS, NET, RESIZED};
-
-/// Sample lines per pixel row of the coverage (network-size) renderer.
-const COVERAGE_SUBLINES: usize = 4;
 
 /// The 14 binary masks of a full-size frame: one `u16` per pixel, bit `layer` set where that
 /// layer covers the pixel (the original's H x W x 14 0/1 stack, packed).
@@ -47,7 +45,8 @@ pub struct BevRenderer {
     scene: Scene,
     raster: Rasterizer,
     bits: Vec<u16>,
-    cov: Vec<f32>,
+    top: Vec<u8>,
+    acc: CoverageAccumulator,
     rgb: Vec<f32>,
 }
 
@@ -64,7 +63,8 @@ impl BevRenderer {
             scene: Scene::default(),
             raster: Rasterizer::new(),
             bits: Vec::new(),
-            cov: Vec::new(),
+            top: Vec::new(),
+            acc: CoverageAccumulator::new(NET, NET),
             rgb: Vec::new(),
         }
     }
@@ -96,6 +96,24 @@ impl BevRenderer {
         }
     }
 
+    /// The full frame's polygons (layer, erase, full-image pixel vertices) in draw order; for
+    /// benchmarking other rasterisers on the same geometry.
+    #[doc(hidden)]
+    pub fn full_frame_polygons(&mut self, snap: &WorldSnapshot) -> Vec<(Layer, bool, Vec<[f32; 2]>)> {
+        self.frame_polygons(snap, Grid::full())
+    }
+
+    #[doc(hidden)]
+    pub fn frame_polygons(&mut self, snap: &WorldSnapshot, grid: Grid) -> Vec<(Layer, bool, Vec<[f32; 2]>)> {
+        let view = Self::view(snap, grid);
+        self.scene.build(&self.statics, snap, &view, &self.config.rules);
+        self.scene
+            .shapes
+            .iter()
+            .map(|sh| (sh.layer, sh.erase, self.scene.pts[sh.start as usize..(sh.start + sh.len) as usize].to_vec()))
+            .collect()
+    }
+
     /// The 14 binary masks of the full frame (1000 rows x 800 cols).
     pub fn render_masks(&mut self, snap: &WorldSnapshot) -> Masks {
         self.draw_bits(snap);
@@ -116,10 +134,26 @@ impl BevRenderer {
     /// As [`Self::render_rgb`], into an existing 800x1000 image.
     pub fn render_rgb_into(&mut self, snap: &WorldSnapshot, img: &mut RgbImage) {
         assert!(img.width == FULL_COLS && img.height == FULL_ROWS, "full BEV is 800x1000");
-        self.draw_bits(snap);
+        let view = Self::view(snap, Grid::full());
+        self.scene.build(&self.statics, snap, &view, &self.config.rules);
+        // Shapes come in layer order, so painting layer index + 1 leaves the top-most layer
+        // (the erase of the hero only matters for the vehicle mask: the ego covers it).
+        self.top.clear();
+        self.top.resize(FULL_ROWS * FULL_COLS, 0);
+        for sh in self.scene.shapes.iter().filter(|s| !s.erase) {
+            let pts = &self.scene.pts[sh.start as usize..(sh.start + sh.len) as usize];
+            self.raster
+                .fill_value(pts, &mut self.top, FULL_COLS, FULL_ROWS, sh.layer as u8 + 1);
+        }
         let lut = self.config.rules.palette.top_lut();
-        for (px, &b) in img.data.chunks_exact_mut(3).zip(self.bits.iter()) {
-            px.copy_from_slice(&lut[(16 - b.leading_zeros()) as usize]);
+        let lut: [u32; 17] = lut.map(|c| u32::from_le_bytes([c[0], c[1], c[2], 0]));
+        // Four pixels (12 bytes) per step as three little-endian words.
+        for (out, idx) in img.data.chunks_exact_mut(12).zip(self.top.chunks_exact(4)) {
+            let (a, b) = (lut[idx[0] as usize], lut[idx[1] as usize]);
+            let (c, d) = (lut[idx[2] as usize], lut[idx[3] as usize]);
+            out[0..4].copy_from_slice(&(a | b << 24).to_le_bytes());
+            out[4..8].copy_from_slice(&(b >> 8 | c << 16).to_le_bytes());
+            out[8..12].copy_from_slice(&(c >> 16 | d << 8).to_le_bytes());
         }
     }
 
@@ -140,8 +174,6 @@ impl BevRenderer {
         let view = Self::view(snap, Grid::network());
         self.scene.build(&self.statics, snap, &view, &self.config.rules);
         let n = NET * NET;
-        self.cov.clear();
-        self.cov.resize(n, 0.0);
         self.rgb.clear();
         self.rgb.resize(3 * n, 0.0);
         if let Some(m) = masks.as_deref_mut() {
@@ -151,42 +183,33 @@ impl BevRenderer {
         let mut i = 0;
         while i < shapes.len() {
             let layer = shapes[i].layer;
-            let mut bbox = (usize::MAX, usize::MAX, 0, 0);
             while i < shapes.len() && shapes[i].layer == layer {
                 let sh = shapes[i];
                 i += 1;
-                if sh.erase {
-                    continue; // clears only the vehicle mask; the ego layer covers it in RGB
+                if !sh.erase {
+                    // The hero erase only clears the full-size vehicle mask.
+                    self.acc
+                        .add_polygon(&self.scene.pts[sh.start as usize..(sh.start + sh.len) as usize]);
                 }
-                let pts = &self.scene.pts[sh.start as usize..(sh.start + sh.len) as usize];
-                let b = self
-                    .raster
-                    .fill_coverage(pts, &mut self.cov, NET, NET, COVERAGE_SUBLINES);
-                if b.0 < b.2 {
-                    bbox = (bbox.0.min(b.0), bbox.1.min(b.1), bbox.2.max(b.2), bbox.3.max(b.3));
-                }
-            }
-            if bbox.0 >= bbox.2 {
-                continue;
             }
             let col = self.config.rules.palette.color(layer).map(|c| c as f32);
-            let (rgb, cov) = (&mut self.rgb, &mut self.cov);
-            for r in bbox.1..bbox.3 {
-                for c in bbox.0..bbox.2 {
-                    let k = r * NET + c;
-                    let a = cov[k].min(1.0);
-                    if a > 0.0 {
-                        for ch in 0..3 {
-                            let p = &mut rgb[ch * n + k];
-                            *p += (col[ch] - *p) * a;
-                        }
-                        if let Some(m) = masks.as_deref_mut() {
-                            m[layer.index() * n + k] = a;
-                        }
-                        cov[k] = 0.0;
-                    }
+            let (r, rest) = self.rgb.split_at_mut(n);
+            let (g, b) = rest.split_at_mut(n);
+            let mut plane = masks
+                .as_deref_mut()
+                .map(|m| &mut m[layer.index() * n..(layer.index() + 1) * n]);
+            self.acc.drain(|k, a| {
+                if a >= 1.0 {
+                    (r[k], g[k], b[k]) = (col[0], col[1], col[2]);
+                } else {
+                    r[k] += (col[0] - r[k]) * a;
+                    g[k] += (col[1] - g[k]) * a;
+                    b[k] += (col[2] - b[k]) * a;
                 }
-            }
+                if let Some(p) = plane.as_deref_mut() {
+                    p[k] = a;
+                }
+            });
         }
     }
 

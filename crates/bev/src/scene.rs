@@ -22,7 +22,8 @@ const LIGHT_BAND_HALF_PX: f64 = 5.0;
 const ARROW_PX_PER_MPS: f64 = 90.0 / (120.0 / 3.6);
 /// The original zeroes velocities above this (its teleport filter), m/s.
 const TELEPORT_MPS: f64 = 35.0;
-const DISC_SEGMENTS: usize = 24;
+/// Most sides of a disc polygon.
+const DISC_SEGMENTS: usize = 32;
 
 /// One polygon of the scene.
 #[derive(Clone, Copy, Debug)]
@@ -103,8 +104,16 @@ impl Scene {
 
     fn disc(&mut self, view: &View, layer: Layer, u: f64, v: f64, r: f64) {
         let start = self.pts.len();
-        for i in 0..DISC_SEGMENTS {
-            let t = std::f64::consts::TAU * i as f64 / DISC_SEGMENTS as f64;
+        // Enough sides that the polygon stays within 0.1 target px of the circle.
+        let r_px = r * view.grid.sx.max(view.grid.sy);
+        let sides = if r_px > 0.1 {
+            (std::f64::consts::PI / (1.0 - 0.1 / r_px).acos()).ceil() as usize
+        } else {
+            4
+        };
+        let sides = sides.clamp(8, DISC_SEGMENTS);
+        for i in 0..sides {
+            let t = std::f64::consts::TAU * i as f64 / sides as f64;
             self.pts.push(view.canvas(u + r * t.cos(), v + r * t.sin()));
         }
         self.finish(view, layer, false, start);
@@ -151,6 +160,82 @@ impl Scene {
         }
     }
 
+    /// The route polyline, 30 px thick with round joins and caps (as OpenCV's thick
+    /// polyline). Collinear runs are merged and joins that turn less than 6 degrees get no
+    /// disc (the wedge it would fill is < 0.03 px deep), which keeps a 150-point route to a
+    /// few dozen shapes.
+    fn route(&mut self, view: &View, snap: &WorldSnapshot) {
+        let mut pts: Vec<(f64, f64)> = Vec::with_capacity(ROUTE_POINTS);
+        for p in snap.route.iter().take(ROUTE_POINTS) {
+            let q = view.world_to_canvas(p.x, p.y);
+            if pts.last().is_some_and(|l: &(f64, f64)| (l.0 - q.0).hypot(l.1 - q.1) < 1e-6) {
+                continue;
+            }
+            pts.push(q);
+        }
+        let Some(&first) = pts.first() else { return };
+        let heading = |a: (f64, f64), b: (f64, f64)| (b.1 - a.1).atan2(b.0 - a.0);
+        let turn = |h0: f64, h1: f64| {
+            let d = (h1 - h0).rem_euclid(std::f64::consts::TAU);
+            d.min(std::f64::consts::TAU - d)
+        };
+        self.disc(view, Layer::Route, first.0, first.1, ROUTE_HALF_PX);
+        let mut start = first;
+        let mut i = 1;
+        while i < pts.len() {
+            // Extend the stroke while the points stay within 0.1 px of the chord.
+            let mut j = i;
+            while j + 1 < pts.len() {
+                let (a, b) = (start, pts[j + 1]);
+                let len = (b.0 - a.0).hypot(b.1 - a.1).max(1e-9);
+                let off = |p: &(f64, f64)| ((p.0 - a.0) * (b.1 - a.1) - (p.1 - a.1) * (b.0 - a.0)).abs() / len;
+                if pts[i..=j].iter().all(|p| off(p) <= 0.1) {
+                    j += 1;
+                } else {
+                    break;
+                }
+            }
+            let end = pts[j];
+            self.stroke(view, Layer::Route, start, end, ROUTE_HALF_PX, 0.0);
+            let last = j + 1 == pts.len();
+            if last {
+                self.disc(view, Layer::Route, end.0, end.1, ROUTE_HALF_PX);
+            } else {
+                let (h0, h1) = (heading(start, end), heading(end, pts[j + 1]));
+                if turn(h0, h1) > 6f64.to_radians() {
+                    self.disc(view, Layer::Route, end.0, end.1, ROUTE_HALF_PX);
+                } else {
+                    self.round_join(view, end, h0, h1);
+                }
+            }
+            start = end;
+            i = j + 1;
+        }
+    }
+
+    /// Fills the wedges between two route strokes meeting at `c` with headings `h0`, `h1`
+    /// (small turns): on each side, a fan through the mid normal approximates the round join
+    /// within 0.01 px.
+    fn round_join(&mut self, view: &View, c: (f64, f64), h0: f64, h1: f64) {
+        let mut dh = h1 - h0;
+        while dh > std::f64::consts::PI {
+            dh -= std::f64::consts::TAU;
+        }
+        while dh < -std::f64::consts::PI {
+            dh += std::f64::consts::TAU;
+        }
+        let r = ROUTE_HALF_PX;
+        for side in [1.0f64, -1.0] {
+            let start = self.pts.len();
+            self.pts.push(view.canvas(c.0, c.1));
+            for t in [0.0, 0.5, 1.0] {
+                let h = h0 + dh * t + side * std::f64::consts::FRAC_PI_2;
+                self.pts.push(view.canvas(c.0 + r * h.cos(), c.1 + r * h.sin()));
+            }
+            self.finish(view, Layer::Route, false, start);
+        }
+    }
+
     /// Builds every layer of `snap` for `view`.
     pub fn build(&mut self, statics: &StaticLayers, snap: &WorldSnapshot, view: &View, rules: &Rules) {
         self.clear();
@@ -171,18 +256,7 @@ impl Scene {
         for p in road {
             static_poly(self, Layer::Road, statics.poly(p));
         }
-        let route: Vec<(f64, f64)> = snap
-            .route
-            .iter()
-            .take(ROUTE_POINTS)
-            .map(|p| view.world_to_canvas(p.x, p.y))
-            .collect();
-        for (i, &p) in route.iter().enumerate() {
-            if i + 1 < route.len() {
-                self.stroke(view, Layer::Route, p, route[i + 1], ROUTE_HALF_PX, 0.0);
-            }
-            self.disc(view, Layer::Route, p.0, p.1, ROUTE_HALF_PX);
-        }
+        self.route(view, snap);
         for p in marks {
             static_poly(self, Layer::Lanes, statics.poly(p));
         }
