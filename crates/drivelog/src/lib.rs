@@ -26,6 +26,8 @@
 
 pub mod error;
 pub mod format;
+pub mod import;
+pub mod lane_check;
 pub mod reader;
 pub mod schema;
 pub mod synth;

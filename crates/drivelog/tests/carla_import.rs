@@ -1,0 +1,114 @@
+//! Import of the four real CARLA recordings (Town01): 20 Hz frames, the hero on Town01's
+//! driving lanes and facing along them, classes and lights filled in.
+
+use priboot_drivelog::import::{CarlaImport, ImportOptions};
+use priboot_drivelog::lane_check::lane_agreement;
+use priboot_drivelog::{DriveFrame, DriveLogReader, DriveLogWriter};
+use priboot_map::Map;
+use std::sync::OnceLock;
+
+const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data");
+const LOGS: [&str; 4] = [
+    "DistanceToLaneCenter_0.9.10.log",
+    "DistanceBetweenVehicles_0.9.10.log",
+    "DistanceToLaneCenter_0.9.13.log",
+    "DistanceBetweenVehicles_0.9.13.log",
+];
+
+fn town01() -> &'static Map {
+    static MAP: OnceLock<Map> = OnceLock::new();
+    MAP.get_or_init(|| Map::from_file(format!("{DATA}/maps/Town01.xodr")).expect("Town01 loads"))
+}
+
+fn import(
+    name: &str,
+) -> (
+    priboot_drivelog::LogHeader,
+    Vec<DriveFrame>,
+    priboot_drivelog::import::ImportReport,
+) {
+    let imp = CarlaImport::prepare(
+        format!("{DATA}/carla_logs/{name}"),
+        town01(),
+        ImportOptions::default(),
+    )
+    .unwrap();
+    let header = imp.header().clone();
+    let mut frames = Vec::new();
+    let report = imp
+        .run(|f| {
+            frames.push(f);
+            Ok(())
+        })
+        .unwrap();
+    (header, frames, report)
+}
+
+#[test]
+fn real_recordings_import_at_20hz_on_town01_lanes() {
+    for name in LOGS {
+        let (header, frames, report) = import(name);
+        assert_eq!(header.town, "Town01", "{name}");
+        assert_eq!(frames.len() as u64, report.frames, "{name}");
+        // 20 Hz over the whole recording.
+        let dur = frames.last().unwrap().snapshot.time_s - frames[0].snapshot.time_s;
+        assert!(
+            (dur * 20.0 - (frames.len() - 1) as f64).abs() < 1e-6,
+            "{name}"
+        );
+        assert!(frames.len() as f64 > 19.0 * dur, "{name}");
+        for w in frames.windows(2) {
+            assert!((w[1].snapshot.time_s - w[0].snapshot.time_s - 0.05).abs() < 1e-9);
+            assert_eq!(w[1].snapshot.frame, w[0].snapshot.frame + 1);
+        }
+        let agree = lane_agreement(town01(), frames.iter().map(|f| &f.snapshot.ego.pose));
+        eprintln!(
+            "{name}: {} frames, {report:?}\n  lanes {agree:?}",
+            frames.len()
+        );
+        assert!(agree.on_lane_fraction() >= 0.99, "{name}: {agree:?}");
+        assert!(agree.heading_fraction() >= 0.99, "{name}: {agree:?}");
+        assert!(
+            report.hero_type.starts_with("vehicle.lincoln.mkz"),
+            "{name}"
+        );
+        // The route is the driven path and the snapshot route starts near the ego.
+        let mid = &frames[frames.len() / 2].snapshot;
+        let r0 = mid.route[0];
+        assert!(
+            (r0.x - mid.ego.pose.location.x).hypot(r0.y - mid.ego.pose.location.y) < 1.5,
+            "{name}"
+        );
+        // Lights near the ego carry the map's stop lines.
+        assert!(
+            report.lights_matched > 0 && report.lights_matched * 10 >= report.lights_seen * 9,
+            "{name}: {report:?}"
+        );
+    }
+}
+
+#[test]
+fn underground_scenario_actors_are_left_out_and_round_trip_holds() {
+    let (header, frames, report) = import("DistanceBetweenVehicles_0.9.13.log");
+    // scenario_runner parks the other car at z ≈ −500 m until the scenario starts.
+    assert!(report.underground_max >= 1, "{report:?}");
+    for f in &frames {
+        assert!(f.snapshot.actors.iter().all(|a| a.pose.location.z > -100.0));
+    }
+    // The scenario car is traffic once it is up.
+    assert!(frames.iter().any(|f| f
+        .snapshot
+        .actors
+        .iter()
+        .any(|a| a.type_id.contains("nissan.patrol"))));
+    let mut w = DriveLogWriter::new(Vec::new(), &header, "mem").unwrap();
+    for f in &frames {
+        w.write(f).unwrap();
+    }
+    let bytes = w.finish().unwrap();
+    let got = DriveLogReader::new(&bytes[..], "mem", None)
+        .unwrap()
+        .read_all()
+        .unwrap();
+    assert_eq!(got, frames);
+}
