@@ -145,6 +145,8 @@ impl InfractionLists {
 /// Per-route scores: RC in percent, IP in [0, 1], DS in percent.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct RouteScores {
+    /// Written as the integer `100` for a completed route, as the Leaderboard (Python) does.
+    #[serde(serialize_with = "route_completion_as_python")]
     pub score_route: f64,
     pub score_penalty: f64,
     pub score_composed: f64,
@@ -242,6 +244,14 @@ pub struct GlobalMeta {
     pub duration_system: f64,
     /// `[route_id, index, status]` of every failed record.
     pub exceptions: Vec<(String, i64, String)>,
+}
+
+fn route_completion_as_python<S: serde::Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+    if *v == 100.0 {
+        s.serialize_u64(100)
+    } else {
+        s.serialize_f64(*v)
+    }
 }
 
 fn empty_object_as_none<'de, D: Deserializer<'de>>(d: D) -> Result<Option<GlobalRecord>, D::Error> {

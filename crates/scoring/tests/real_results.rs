@@ -117,5 +117,11 @@ fn written_results_read_back_identically() {
     priboot_scoring::write_results(&path, &written).unwrap();
     let back = load_results(&path).unwrap();
     assert_eq!(back.results, written);
+    // Completed routes read `"score_route": 100`, as the Leaderboard writes them.
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(
+        text.contains("\"score_route\": 100,"),
+        "integer RC for completed routes"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
