@@ -321,3 +321,24 @@ fn scenario_at_route_rule() {
     assert!(r.is_scenario_at_route(&t(30.0, 0.0, -5.0, 0.0))); // signed dz: below is fine
     assert!(!r.is_scenario_at_route(&t(90.0, 0.0, 0.0, 0.0))); // past the route's end
 }
+
+#[test]
+fn lane_ends_sharing_a_point_merge_into_one_edge_and_the_last_segment_wins() {
+    // The approach lane has three topology segments (one per connector), all ending at the
+    // same point, so the Python planner's add_edge overwrites them: the approach edge keeps
+    // the exit waypoint of the last successor listed (the right-turn connector, road 12).
+    let net = junction();
+    let p = RoutePlanner::new(&net);
+    let r = p.plan(&[loc(50.0, 0.0), loc(110.0, -60.0)]).unwrap();
+    let first_junction = r.points.iter().find(|q| q.waypoint.is_junction).unwrap();
+    assert_eq!(first_junction.waypoint.road_id, 12);
+    assert_eq!(first_junction.location(), loc(100.0, 0.0));
+    // The next point restarts on the left connector (road 10) at the same place.
+    let i = r
+        .points
+        .iter()
+        .position(|q| q.waypoint.is_junction)
+        .unwrap();
+    assert_eq!(r.points[i + 1].waypoint.road_id, 10);
+    assert_eq!(r.points[i + 1].location(), loc(100.0, 0.0));
+}
