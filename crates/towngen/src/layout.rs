@@ -143,7 +143,9 @@ fn ring_profile() -> Profile {
     }
 }
 
-fn draw_profile(rng: &mut ChaCha8Rng) -> Profile {
+/// A corridor's cross-section. Suburban corridors (beyond the downtown radius) park less and
+/// drive faster.
+fn draw_profile(rng: &mut ChaCha8Rng, suburb: bool) -> Profile {
     let u: f64 = rng.gen();
     let lanes = if u < 0.45 {
         1
@@ -157,11 +159,12 @@ fn draw_profile(rng: &mut ChaCha8Rng) -> Profile {
     } else {
         pick(rng, &[3.25, 3.5, 3.75])
     };
-    let parking = lanes <= 2 && rng.gen_bool(0.4);
+    let parking = lanes <= 2 && rng.gen_bool(if suburb { 0.15 } else { 0.4 });
     let sidewalk_w = pick(rng, &[2.5, 3.0, 4.0]);
-    let speed_kmh = match lanes {
-        1 => pick(rng, &[30, 40]),
-        2 => pick(rng, &[40, 50]),
+    let speed_kmh = match (lanes, suburb) {
+        (1, false) => pick(rng, &[30, 40]),
+        (2, false) => pick(rng, &[40, 50]),
+        (1, true) => pick(rng, &[40, 50]),
         _ => pick(rng, &[50, 60]),
     };
     Profile {
@@ -224,10 +227,11 @@ pub(crate) fn plan(spec: &TownSpec, rng: &mut ChaCha8Rng) -> Grid {
     let mut row_curved = Vec::with_capacity(nr);
     for i in 0..nr {
         let ring = i == 0 || i + 1 == nr;
+        let suburb = ys[i].abs() > spec.downtown_radius_m;
         rows.push(if ring {
             ring_profile()
         } else {
-            draw_profile(rng)
+            draw_profile(rng, suburb)
         });
         row_curved.push(!ring && rng.gen_bool(0.45));
     }
@@ -235,10 +239,11 @@ pub(crate) fn plan(spec: &TownSpec, rng: &mut ChaCha8Rng) -> Grid {
     let mut col_curved = Vec::with_capacity(nc);
     for j in 0..nc {
         let ring = j == 0 || j + 1 == nc;
+        let suburb = xs[j].abs() > spec.downtown_radius_m;
         cols.push(if ring {
             ring_profile()
         } else {
-            draw_profile(rng)
+            draw_profile(rng, suburb)
         });
         col_curved.push(!ring && rng.gen_bool(0.45));
     }
@@ -319,7 +324,8 @@ pub(crate) fn plan(spec: &TownSpec, rng: &mut ChaCha8Rng) -> Grid {
         // E/W mouths clear the column street's sidewalk; N/S mouths the row street's.
         grid.arm_row[n] = col.half_width() + sb;
         grid.arm_col[n] = row.half_width() + sb;
-        grid.control[n] = draw_control(&mut *rng, &grid, n);
+        let suburb = grid.xs[j].abs().max(grid.ys[i].abs()) > spec.downtown_radius_m;
+        grid.control[n] = draw_control(&mut *rng, &grid, n, suburb);
         // Signalised junctions always have crosswalks, half of the stop-sign ones do.
         grid.crosswalks[n] = grid.control[n] == Control::Signals || rng.gen_bool(0.5);
     }
@@ -327,7 +333,7 @@ pub(crate) fn plan(spec: &TownSpec, rng: &mut ChaCha8Rng) -> Grid {
     grid
 }
 
-fn draw_control(rng: &mut ChaCha8Rng, g: &Grid, n: usize) -> Control {
+fn draw_control(rng: &mut ChaCha8Rng, g: &Grid, n: usize, suburb: bool) -> Control {
     let (i, j) = (n / g.nc, n % g.nc);
     let (rl, cl) = (g.rows[i].lanes, g.cols[j].lanes);
     let p_signal = match (rl >= 2, cl >= 2) {
@@ -337,6 +343,8 @@ fn draw_control(rng: &mut ChaCha8Rng, g: &Grid, n: usize) -> Control {
     };
     let arms = g.arm_count(n);
     let p_signal = if arms == 3 { 0.8 * p_signal } else { p_signal };
+    // Fewer lights out of town.
+    let p_signal = if suburb { 0.6 * p_signal } else { p_signal };
     if rng.gen_bool(p_signal) {
         return Control::Signals;
     }
