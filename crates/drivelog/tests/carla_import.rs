@@ -112,3 +112,56 @@ fn underground_scenario_actors_are_left_out_and_round_trip_holds() {
         .unwrap();
     assert_eq!(got, frames);
 }
+
+/// A synthetic Leaderboard log.json (no real one is available): the imported hero poses from
+/// frame 23 on, rounded to 0.1 m as the human agent writes them, with a throttle that
+/// numbers the records. The import must find the offset and put each record's control on
+/// its frame.
+#[test]
+fn log_json_controls_are_aligned_by_ego_pose() {
+    let name = "DistanceBetweenVehicles_0.9.10.log";
+    let (_, frames, _) = import(name);
+    let offset = 23usize;
+    let round = |v: f64| (v * 10.0).round() / 10.0;
+    let records: Vec<String> = frames[offset..frames.len() - 40]
+        .iter()
+        .enumerate()
+        .map(|(i, f)| {
+            let p = f.snapshot.ego.pose;
+            format!(
+                r#"{{"control": {{"throttle": {}, "steer": 0.1, "brake": 0.0, "hand_brake": false, "reverse": false, "manual_gear_shift": false, "gear": 1}},
+                "state": {{"transform": {{"x": {}, "y": {}, "z": {}, "roll": 0.0, "pitch": 0.0, "yaw": {}}}}}}}"#,
+                (i % 1000) as f64 / 1000.0,
+                round(p.location.x),
+                round(p.location.y),
+                round(p.location.z),
+                round(p.yaw_deg)
+            )
+        })
+        .collect();
+    let dir = std::env::temp_dir().join(format!("priboot-drivelog-json-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let json = dir.join("log.json");
+    std::fs::write(&json, format!(r#"{{"records": [{}]}}"#, records.join(","))).unwrap();
+    let opts = ImportOptions {
+        log_json: Some(json),
+        ..ImportOptions::default()
+    };
+    let imp = CarlaImport::prepare(format!("{DATA}/carla_logs/{name}"), town01(), opts).unwrap();
+    let mut got = Vec::new();
+    let report = imp
+        .run(|f| {
+            got.push(f);
+            Ok(())
+        })
+        .unwrap();
+    std::fs::remove_dir_all(&dir).ok();
+    let a = report.alignment.expect("aligned");
+    assert_eq!(a.offset, offset as i64, "{a:?}");
+    assert_eq!(report.control_source, "log.json");
+    assert_eq!(got[offset].control.throttle, 0.0);
+    assert_eq!(got[offset + 7].control.throttle, 0.007);
+    assert_eq!(got[offset + 7].control.steer, 0.1);
+    // Frames the records do not cover get the zero control.
+    assert_eq!(got[0].control.steer, 0.0);
+}

@@ -203,10 +203,3 @@ fn block_offsets(bytes: &[u8]) -> Vec<usize> {
     assert_eq!(&bytes[at..at + 4], b"DLEN");
     v
 }
-
-#[test]
-#[ignore]
-fn dump_for_python() {
-    let (h, fs) = frames(3, 2);
-    std::fs::write("/tmp/dump.pdl", write(&h, &fs)).unwrap();
-}

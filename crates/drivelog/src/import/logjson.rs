@@ -66,8 +66,8 @@ impl LogControl {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Alignment {
     pub offset: i64,
-    /// Mean 2-D distance between the record poses and the frame poses they align to, metres.
-    pub mean_error_m: f64,
+    /// Median 2-D distance between the record poses and the frame poses they align to, metres.
+    pub median_error_m: f64,
     /// Record/frame pairs compared.
     pub overlap: usize,
 }
@@ -85,26 +85,30 @@ pub fn align(records: &[LogRecord], frames: &[Vec3], min_overlap: usize) -> Opti
     }
     let (n, m) = (poses.len() as i64, frames.len() as i64);
     let mut best: Option<Alignment> = None;
+    let mut dists = Vec::new();
     for offset in (1 - n)..m {
-        let (mut sum, mut count) = (0.0, 0usize);
+        dists.clear();
         let i0 = (-offset).max(0);
         let i1 = n.min(m - offset);
         for i in i0..i1 {
             if let Some((x, y)) = poses[i as usize] {
                 let f = frames[(i + offset) as usize];
-                sum += (f.x - x).hypot(f.y - y);
-                count += 1;
+                dists.push((f.x - x).hypot(f.y - y));
             }
         }
-        if count < min_overlap.max(1) {
+        if dists.len() < min_overlap.max(1) {
             continue;
         }
-        let mean = sum / count as f64;
-        if best.is_none_or(|b| mean < b.mean_error_m) {
+        // The median, so a few records from before or after the recording (or a respawn)
+        // do not pull the answer.
+        let mid = dists.len() / 2;
+        let (_, median, _) = dists.select_nth_unstable_by(mid, f64::total_cmp);
+        let median = *median;
+        if best.is_none_or(|b| median < b.median_error_m) {
             best = Some(Alignment {
                 offset,
-                mean_error_m: mean,
-                overlap: count,
+                median_error_m: median,
+                overlap: dists.len(),
             });
         }
     }
@@ -160,7 +164,7 @@ mod tests {
             .collect();
         let a = align(&records, &frames, 50).unwrap();
         assert_eq!(a.offset, 17);
-        assert!(a.mean_error_m < 0.05);
+        assert!(a.median_error_m < 0.05);
         // Records that begin before the recording (negative offset) are found too.
         let early: Vec<LogRecord> = (0..10)
             .map(|_| rec(-50.0, -50.0, 0.0))

@@ -205,10 +205,10 @@ impl<'m> CarlaImport<'m> {
             let min_overlap = (log.records.len().min(frames_at.len()) / 2).max(1);
             let a = logjson::align(&log.records, &frames_at, min_overlap)
                 .ok_or_else(|| jerr("no record has an ego transform to align by, or the records do not overlap the recording".into()))?;
-            if a.mean_error_m > 1.0 {
+            if a.median_error_m > 1.0 {
                 report.warnings.push(format!(
-                    "log.json aligned at offset {} with a mean ego-pose error of {:.2} m: is it the log of this recording?",
-                    a.offset, a.mean_error_m
+                    "log.json aligned at offset {} with a median ego-pose error of {:.2} m: is it the log of this recording?",
+                    a.offset, a.median_error_m
                 ));
             }
             let controls = (0..n_frames as i64)
