@@ -95,6 +95,18 @@ class RecMap:
         return None if w is None else WP(w, self._rec)
 
 
+def interior(w):
+    """Outside junctions and at least 1 m from both lane ends: route keypoints are not placed
+    exactly where lanes meet (there several lanes pass through the same point)."""
+    if w.is_junction:
+        return False
+    key = (w.road_id, w.section_id, w.lane_id)
+    ahead, behind = w.next(1.0), w.previous(1.0)
+    return (len(ahead) == 1 and len(behind) == 1
+            and (ahead[0].road_id, ahead[0].section_id, ahead[0].lane_id) == key
+            and (behind[0].road_id, behind[0].section_id, behind[0].lane_id) == key)
+
+
 def main():
     xodr, out = sys.argv[1], sys.argv[2]
     n = int(sys.argv[3]) if len(sys.argv) > 3 else 20
@@ -103,7 +115,7 @@ def main():
     cmap = carla.Map(town, open(xodr).read())
     rec = Recorder()
     rmap = RecMap(cmap, rec)
-    pool = [w.transform.location for w in cmap.generate_waypoints(2.0) if not w.is_junction]
+    pool = [w.transform.location for w in cmap.generate_waypoints(2.0) if interior(w)]
     planner = grp_reference.Planner(rmap)  # graph built once; routes reset the turn state
     routes = []
     tries = 0
