@@ -10,8 +10,10 @@
 pub mod agent;
 pub mod blueprints;
 pub mod ego;
+pub mod eval;
 pub mod geom;
 pub mod lanes;
+pub mod replay;
 pub mod runner;
 pub mod signals;
 pub mod traffic;
@@ -23,3 +25,4 @@ pub use lanes::{LaneGraph, LanePath, LanePosition};
 pub use world::{CollisionEvent, MapContext, StepReport, World, WorldConfig, DT_S, EGO_ID};
 pub use agent::{Agent, AgentFactory, Observation, RouteFollower};
 pub use runner::{run_route, RouteRun, RunConfig};
+pub use eval::{evaluate, parse_subset, EvalError, EvalOptions, EvalOutput, RouteDone};
