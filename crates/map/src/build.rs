@@ -146,11 +146,7 @@ pub(crate) fn build_map(name: String, file: &str, odr: OpenDrive) -> Result<Map,
         signals: Vec::new(),
         warnings,
     };
-    let t = std::time::Instant::now();
     map.index = crate::index::SpatialIndex::build(&map);
-    if std::env::var("PRIBOOT_MAP_TIMING").is_ok() {
-        eprintln!("index {:?}", t.elapsed());
-    }
     map.signals = crate::signals::collect(&map);
     Ok(map)
 }

@@ -20,15 +20,48 @@ pub(crate) struct Segment {
     pub s_end: f64,
 }
 
-impl RTreeObject for Segment {
+/// A piece (at most `PIECE_M` long) of a chord: what the R-trees hold. Long chords (straight
+/// lanes are one chord) would have huge boxes and defeat the tree's pruning; the nearest
+/// piece lies on the nearest chord, at the same distance.
+#[derive(Clone, Debug)]
+pub(crate) struct Piece {
+    a: [f64; 3],
+    b: [f64; 3],
+    chord: u32,
+}
+
+const PIECE_M: f64 = 4.0;
+
+impl RTreeObject for Piece {
     type Envelope = AABB<[f64; 3]>;
     fn envelope(&self) -> Self::Envelope {
         AABB::from_corners(self.a, self.b)
     }
 }
 
+impl PointDistance for Piece {
+    fn distance_2(&self, p: &[f64; 3]) -> f64 {
+        dist2(&self.a, &self.b, p)
+    }
+}
+
+/// Squared 3-D distance from p to the segment a-b.
+fn dist2(a: &[f64; 3], b: &[f64; 3], p: &[f64; 3]) -> f64 {
+    let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let w = [p[0] - a[0], p[1] - a[1], p[2] - a[2]];
+    let l2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    let t = if l2 > 0.0 {
+        ((w[0] * d[0] + w[1] * d[1] + w[2] * d[2]) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let e = [w[0] - t * d[0], w[1] - t * d[1], w[2] - t * d[2]];
+    e[0] * e[0] + e[1] * e[1] + e[2] * e[2]
+}
+
 impl Segment {
     /// Squared 3-D distance from p to the chord.
+    #[allow(dead_code)]
     fn dist2(&self, p: &[f64; 3]) -> f64 {
         let d = [self.b[0] - self.a[0], self.b[1] - self.a[1], self.b[2] - self.a[2]];
         let w = [p[0] - self.a[0], p[1] - self.a[1], p[2] - self.a[2]];
@@ -54,16 +87,136 @@ impl Segment {
     }
 }
 
-impl PointDistance for Segment {
-    fn distance_2(&self, p: &[f64; 3]) -> f64 {
-        self.dist2(p)
-    }
-}
 
 /// One R-tree per lane type present (a type filter then costs one tree walk, not a scan).
 #[derive(Debug, Default)]
 pub(crate) struct SpatialIndex {
-    trees: Vec<(LaneType, RTree<Segment>)>,
+    chords: Vec<Segment>,
+    trees: Vec<(LaneType, RTree<Piece>)>,
+    /// Every piece, for masks that take every type present.
+    all: RTree<Piece>,
+    present: u32,
+    grid: Grid,
+}
+
+/// Uniform 2-D grid over the pieces: answers near-lane queries (the per-tick case) by
+/// scanning a few cells; farther queries fall back to the R-trees. Same answer either way:
+/// the nearest piece in 3-D (ties may resolve differently).
+#[derive(Debug, Default)]
+struct Grid {
+    x0: f64,
+    y0: f64,
+    nx: i64,
+    ny: i64,
+    /// CSR: cell c holds items[start[c]..start[c + 1]] (piece indices into `pieces`).
+    start: Vec<u32>,
+    items: Vec<u32>,
+    pieces: Vec<Piece>,
+    /// Lane-type bits of each piece.
+    types: Vec<u32>,
+}
+
+const CELL_M: f64 = 8.0;
+/// Rings scanned before falling back to the R-trees (~ 6 cells = 48 m).
+const MAX_RINGS: i64 = 6;
+
+impl Grid {
+    fn build(pieces: Vec<Piece>, types: Vec<u32>) -> Grid {
+        if pieces.is_empty() {
+            return Grid::default();
+        }
+        let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
+        for p in &pieces {
+            x0 = x0.min(p.a[0].min(p.b[0]));
+            y0 = y0.min(p.a[1].min(p.b[1]));
+            x1 = x1.max(p.a[0].max(p.b[0]));
+            y1 = y1.max(p.a[1].max(p.b[1]));
+        }
+        let nx = ((x1 - x0) / CELL_M).floor() as i64 + 1;
+        let ny = ((y1 - y0) / CELL_M).floor() as i64 + 1;
+        let cell = |v: f64, o: f64, n: i64| (((v - o) / CELL_M).floor() as i64).clamp(0, n - 1);
+        let mut counts = vec![0u32; (nx * ny) as usize + 1];
+        let span = |p: &Piece| {
+            let (cx0, cx1) = (cell(p.a[0].min(p.b[0]), x0, nx), cell(p.a[0].max(p.b[0]), x0, nx));
+            let (cy0, cy1) = (cell(p.a[1].min(p.b[1]), y0, ny), cell(p.a[1].max(p.b[1]), y0, ny));
+            (cx0, cx1, cy0, cy1)
+        };
+        for p in &pieces {
+            let (cx0, cx1, cy0, cy1) = span(p);
+            for cy in cy0..=cy1 {
+                for cx in cx0..=cx1 {
+                    counts[(cy * nx + cx) as usize + 1] += 1;
+                }
+            }
+        }
+        for i in 1..counts.len() {
+            counts[i] += counts[i - 1];
+        }
+        let mut fill = counts.clone();
+        let mut items = vec![0u32; *counts.last().unwrap() as usize];
+        for (i, p) in pieces.iter().enumerate() {
+            let (cx0, cx1, cy0, cy1) = span(p);
+            for cy in cy0..=cy1 {
+                for cx in cx0..=cx1 {
+                    let c = (cy * nx + cx) as usize;
+                    items[fill[c] as usize] = i as u32;
+                    fill[c] += 1;
+                }
+            }
+        }
+        Grid { x0, y0, nx, ny, start: counts, items, pieces, types }
+    }
+
+    /// Nearest piece whose type bits meet `mask`, if certain within `MAX_RINGS` rings.
+    fn nearest(&self, q: &[f64; 3], mask: u32) -> Option<Option<&Piece>> {
+        if self.pieces.is_empty() {
+            return Some(None);
+        }
+        let cx = (((q[0] - self.x0) / CELL_M).floor() as i64).clamp(0, self.nx - 1);
+        let cy = (((q[1] - self.y0) / CELL_M).floor() as i64).clamp(0, self.ny - 1);
+        let mut best: Option<(u32, f64)> = None;
+        for r in 0..=MAX_RINGS {
+            for y in (cy - r)..=(cy + r) {
+                if y < 0 || y >= self.ny {
+                    continue;
+                }
+                let edge = y == cy - r || y == cy + r;
+                let mut x = cx - r;
+                while x <= cx + r {
+                    if x >= 0 && x < self.nx {
+                        let c = (y * self.nx + x) as usize;
+                        for &i in &self.items[self.start[c] as usize..self.start[c + 1] as usize] {
+                            if self.types[i as usize] & mask == 0 {
+                                continue;
+                            }
+                            let p = &self.pieces[i as usize];
+                            let d = dist2(&p.a, &p.b, q);
+                            if best.is_none_or(|(bi, bd)| d < bd || (d == bd && i < bi)) {
+                                best = Some((i, d));
+                            }
+                        }
+                    }
+                    // Inner rows of the ring: only its two end cells.
+                    x += if edge || r == 0 { 1 } else { 2 * r };
+                }
+            }
+            // Anything outside the (2r+1)^2 block is at least `lb` away (2-D bound).
+            let bx0 = self.x0 + (cx - r) as f64 * CELL_M;
+            let bx1 = self.x0 + (cx + r + 1) as f64 * CELL_M;
+            let by0 = self.y0 + (cy - r) as f64 * CELL_M;
+            let by1 = self.y0 + (cy + r + 1) as f64 * CELL_M;
+            let lb = (q[0] - bx0).min(bx1 - q[0]).min(q[1] - by0).min(by1 - q[1]);
+            let covered = cx - r <= 0 && cy - r <= 0 && cx + r >= self.nx - 1 && cy + r >= self.ny - 1;
+            if let Some((i, d)) = best {
+                if covered || (lb > 0.0 && d <= lb * lb) {
+                    return Some(Some(&self.pieces[i as usize]));
+                }
+            } else if covered {
+                return Some(None);
+            }
+        }
+        None
+    }
 }
 
 const MIN_DELTA_S: f64 = 1.0;
@@ -88,47 +241,84 @@ impl SpatialIndex {
                 section_segments(map, ri, si, &mut segs);
             }
         }
-        // One tree per lane type present.
-        let mut by_type: Vec<(LaneType, Vec<Segment>)> = Vec::new();
-        for s in segs {
+        // One tree per lane type present, over pieces of the chords.
+        let mut by_type: Vec<(LaneType, Vec<Piece>)> = Vec::new();
+        let mut every = Vec::with_capacity(segs.len() * 2);
+        let mut every_types = Vec::with_capacity(segs.len() * 2);
+        for (ci, s) in segs.iter().enumerate() {
             let lt = map.lanes[s.lane as usize].lane_type;
-            match by_type.iter().position(|(t, _)| *t == lt) {
-                Some(i) => by_type[i].1.push(s),
-                None => by_type.push((lt, vec![s])),
+            let i = match by_type.iter().position(|(t, _)| *t == lt) {
+                Some(i) => i,
+                None => {
+                    by_type.push((lt, Vec::new()));
+                    by_type.len() - 1
+                }
+            };
+            let len = ((s.b[0] - s.a[0]).powi(2) + (s.b[1] - s.a[1]).powi(2) + (s.b[2] - s.a[2]).powi(2)).sqrt();
+            let n = ((len / PIECE_M).ceil() as usize).max(1);
+            let lerp = |f: f64| {
+                if f >= 1.0 {
+                    return s.b;
+                }
+                [
+                    s.a[0] + f * (s.b[0] - s.a[0]),
+                    s.a[1] + f * (s.b[1] - s.a[1]),
+                    s.a[2] + f * (s.b[2] - s.a[2]),
+                ]
+            };
+            for j in 0..n {
+                let piece = Piece {
+                    a: lerp(j as f64 / n as f64),
+                    b: lerp((j + 1) as f64 / n as f64),
+                    chord: ci as u32,
+                };
+                every.push(piece.clone());
+                every_types.push(lt.0);
+                by_type[i].1.push(piece);
             }
         }
+        let present = by_type.iter().fold(0, |m, (t, _)| m | t.0);
         SpatialIndex {
+            chords: segs,
             trees: by_type
                 .into_iter()
                 .map(|(t, v)| (t, RTree::bulk_load(v)))
                 .collect(),
+            all: RTree::bulk_load(every.clone()),
+            present,
+            grid: Grid::build(every, every_types),
         }
     }
 
     /// Nearest segment of a lane whose type intersects `mask`.
     pub(crate) fn nearest(&self, p: &Location, mask: LaneType) -> Option<&Segment> {
         let q = [p.x as f32 as f64, p.y as f32 as f64, p.z as f32 as f64];
-        let mut best: Option<(&Segment, f64)> = None;
+        if let Some(hit) = self.grid.nearest(&q, mask.0) {
+            return hit.map(|pc| &self.chords[pc.chord as usize]);
+        }
+        if mask.0 & self.present == self.present {
+            return self.all.nearest_neighbor(q).map(|pc| &self.chords[pc.chord as usize]);
+        }
+        let mut best: Option<(&Piece, f64)> = None;
         for (t, tree) in &self.trees {
             if !t.intersects(mask) {
                 continue;
             }
-            if let Some(s) = tree.nearest_neighbor(q) {
-                let d = s.dist2(&q);
+            if let Some(pc) = tree.nearest_neighbor(q) {
+                let d = pc.distance_2(&q);
                 if best.is_none_or(|(_, bd)| d < bd) {
-                    best = Some((s, d));
+                    best = Some((pc, d));
                 }
             }
         }
-        best.map(|(s, _)| s)
+        best.map(|(pc, _)| &self.chords[pc.chord as usize])
     }
 
     /// Chords of one lane, (s_start, s_end), for diagnostics.
     pub(crate) fn chords_of(&self, lane: u32) -> Vec<(f64, f64)> {
         let mut v: Vec<(f64, f64)> = self
-            .trees
+            .chords
             .iter()
-            .flat_map(|(_, t)| t.iter())
             .filter(|s| s.lane == lane)
             .map(|s| (s.s_start, s.s_end))
             .collect();
@@ -137,7 +327,7 @@ impl SpatialIndex {
     }
 
     pub(crate) fn len(&self) -> usize {
-        self.trees.iter().map(|(_, t)| t.size()).sum()
+        self.chords.len()
     }
 }
 
@@ -250,6 +440,39 @@ fn section_segments(map: &Map, ri: usize, si: usize, out: &mut Vec<Segment>) {
                     });
                     cur[i] = (next_s, pts[i], dirs[i]);
                 }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{LaneType, Location};
+
+    #[test]
+    fn grid_and_trees_agree_on_distance() {
+        let m = crate::Map::from_file(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../../shared/data/maps/Town01.xodr"
+        ))
+        .unwrap();
+        let idx = &m.index;
+        assert!(idx.chords.iter().all(|c| c.a.iter().chain(c.b.iter()).all(|v| v.is_finite())));
+        for i in 0..400 {
+            let q = [-20.0 + (i % 20) as f64 * 22.0, -20.0 + (i / 20) as f64 * 18.0, 0.0];
+            for mask in [LaneType::DRIVING, LaneType::SIDEWALK, LaneType::ANY] {
+                let tree = idx
+                    .trees
+                    .iter()
+                    .filter(|(t, _)| t.intersects(mask))
+                    .filter_map(|(_, t)| t.nearest_neighbor(q).map(|p| dist2(&p.a, &p.b, &q)))
+                    .fold(f64::MAX, f64::min);
+                if let Some(Some(p)) = idx.grid.nearest(&q, mask.0) {
+                    let d = dist2(&p.a, &p.b, &q);
+                    assert!((d - tree).abs() < 1e-9, "{q:?} {mask:?}: grid {d} tree {tree}");
+                }
+                let loc = Location::new(q[0], q[1], q[2]);
+                assert!(idx.nearest(&loc, mask).is_some());
             }
         }
     }

@@ -77,14 +77,8 @@ impl Map {
     }
 
     fn build(name: String, file: &str, text: &str) -> Result<Map, MapError> {
-        let t0 = std::time::Instant::now();
         let odr = crate::parse::parse(file, text)?;
-        let t1 = std::time::Instant::now();
-        let m = crate::build::build_map(name, file, odr);
-        if std::env::var("PRIBOOT_MAP_TIMING").is_ok() {
-            eprintln!("parse {:?} build {:?}", t1 - t0, t1.elapsed());
-        }
-        m
+        crate::build::build_map(name, file, odr)
     }
 
     pub fn name(&self) -> &str {
