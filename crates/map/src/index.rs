@@ -447,6 +447,7 @@ fn section_segments(map: &Map, ri: usize, si: usize, out: &mut Vec<Segment>) {
 
 #[cfg(test)]
 mod tests {
+    use super::dist2;
     use crate::{LaneType, Location};
 
     #[test]
