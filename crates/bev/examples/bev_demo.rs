@@ -1,6 +1,6 @@
 //! Renders a synthetic scene before a junction of a map, for looking at:
 //! `cargo run --release -p priboot-bev --example bev_demo -- MAP.xodr OUT_DIR [faithful|priboot] [NTH]`
-//! writes full.png, net_direct.png, net_resize.png and prints the direct-vs-resize error.
+//! writes full.png, resize256.png (our INTER_AREA), net_direct.png, net_resize.png and prints the direct-vs-resize error.
 
 use priboot_bev::{area_resize, demo, BevConfig, BevRenderer, Preset, RgbImage, NET, RESIZED};
 use priboot_map::Map;
@@ -24,6 +24,7 @@ fn main() {
     let direct = bev.render_network_rgb(&snap);
     direct.save_png(&out.join("net_direct.png")).unwrap();
     let small = area_resize(&full, RESIZED, RESIZED);
+    small.save_png(&out.join("resize256.png")).unwrap();
     let mut crop = RgbImage::new(NET, NET);
     for y in 0..NET {
         for x in 0..NET {

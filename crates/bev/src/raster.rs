@@ -55,7 +55,8 @@ impl Rasterizer {
                 dir,
             });
         }
-        if self.edges.is_empty() || !(ymax > 0.0) || !(ymin < rows as f32) {
+        // (NaN coordinates fail these comparisons and are skipped too.)
+        if self.edges.is_empty() || ymax.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) || ymin.partial_cmp(&(rows as f32)) != Some(std::cmp::Ordering::Less) {
             return;
         }
         self.edges.sort_unstable_by(|a, b| a.y0.total_cmp(&b.y0));

@@ -29,7 +29,13 @@ const DASH_PERIOD_M: f64 = 3.0;
 /// Vertices closer than this to the chord of their neighbours are dropped (0.2 px).
 const SIMPLIFY_TOL_M: f64 = 0.02;
 
-type Entry = GeomWithData<Rectangle<[f32; 2]>, u32>;
+/// An index entry: the box of polygons `start..start + len`.
+type Entry = GeomWithData<Rectangle<[f32; 2]>, (u32, u32)>;
+
+/// Spatial-index granularity: consecutive polygons (e.g. the dashes of one line) share an
+/// index entry while their joint box stays within this size and count.
+const GROUP_SPAN_M: f32 = 25.0;
+const GROUP_MAX: usize = 16;
 
 /// A polygon: a range of `StaticLayers::points`.
 #[derive(Clone, Copy, Debug)]
@@ -153,20 +159,34 @@ fn sample(map: &Map, lane: u32, s: f64) -> Sample {
 }
 
 fn index(points: &[[f32; 2]], polys: &[PolyRef]) -> RTree<Entry> {
-    let entries = polys
-        .iter()
-        .enumerate()
-        .map(|(i, p)| {
-            let pts = &points[p.start as usize..(p.start + p.len) as usize];
-            let mut lo = [f32::INFINITY; 2];
-            let mut hi = [f32::NEG_INFINITY; 2];
-            for q in pts {
-                lo = [lo[0].min(q[0]), lo[1].min(q[1])];
-                hi = [hi[0].max(q[0]), hi[1].max(q[1])];
+    let bbox = |p: &PolyRef| {
+        let pts = &points[p.start as usize..(p.start + p.len) as usize];
+        let mut lo = [f32::INFINITY; 2];
+        let mut hi = [f32::NEG_INFINITY; 2];
+        for q in pts {
+            lo = [lo[0].min(q[0]), lo[1].min(q[1])];
+            hi = [hi[0].max(q[0]), hi[1].max(q[1])];
+        }
+        (lo, hi)
+    };
+    let mut entries = Vec::new();
+    let mut i = 0;
+    while i < polys.len() {
+        let (mut lo, mut hi) = bbox(&polys[i]);
+        let mut j = i + 1;
+        while j < polys.len() && j - i < GROUP_MAX {
+            let (l, h) = bbox(&polys[j]);
+            let nl = [lo[0].min(l[0]), lo[1].min(l[1])];
+            let nh = [hi[0].max(h[0]), hi[1].max(h[1])];
+            if nh[0] - nl[0] > GROUP_SPAN_M || nh[1] - nl[1] > GROUP_SPAN_M {
+                break;
             }
-            GeomWithData::new(Rectangle::from_corners(lo, hi), i as u32)
-        })
-        .collect();
+            (lo, hi) = (nl, nh);
+            j += 1;
+        }
+        entries.push(GeomWithData::new(Rectangle::from_corners(lo, hi), (i as u32, (j - i) as u32)));
+        i = j;
+    }
     RTree::bulk_load(entries)
 }
 
@@ -183,7 +203,7 @@ impl StaticLayers {
         let mut marks = Vec::new();
         let mut samples: Vec<Sample> = Vec::new();
         for (k, li) in map.lanes().iter().enumerate() {
-            if li.lane_type != LaneType::DRIVING || !(li.s1 > li.s0) {
+            if li.lane_type != LaneType::DRIVING || li.s1.partial_cmp(&li.s0) != Some(std::cmp::Ordering::Greater) {
                 continue;
             }
             let k = k as u32;
@@ -229,10 +249,9 @@ impl StaticLayers {
                             let mut d = d_a;
                             while d < d_e {
                                 let d1 = (d + DASH_M).min(d_e);
-                                let dash: Vec<Sample> = [d, 0.5 * (d + d1), d1]
-                                    .iter()
-                                    .map(|&dd| sample(map, k, s_of(dd)))
-                                    .collect();
+                                // A 0.95 m dash is a quad: on a 10 m radius its chord
+                                // is within 1.2 cm (0.1 px) of the arc.
+                                let dash = [sample(map, k, s_of(d)), sample(map, k, s_of(d1))];
                                 marks.push(b.strip(&dash, lo, hi));
                                 d += DASH_PERIOD_M;
                             }
@@ -251,6 +270,9 @@ impl StaticLayers {
         }
         let road_index = index(&b.points, &road);
         let mark_index = index(&b.points, &marks);
+        b.points.shrink_to_fit();
+        road.shrink_to_fit();
+        marks.shrink_to_fit();
         StaticLayers {
             points: b.points,
             road,
@@ -266,11 +288,13 @@ impl StaticLayers {
         let road = self
             .road_index
             .locate_in_envelope_intersecting(env)
-            .map(move |e| self.road[e.data as usize]);
+            .flat_map(move |e| &self.road[e.data.0 as usize..(e.data.0 + e.data.1) as usize])
+            .copied();
         let marks = self
             .mark_index
             .locate_in_envelope_intersecting(env)
-            .map(move |e| self.marks[e.data as usize]);
+            .flat_map(move |e| &self.marks[e.data.0 as usize..(e.data.0 + e.data.1) as usize])
+            .copied();
         (road, marks)
     }
 
@@ -285,7 +309,9 @@ impl StaticLayers {
 
     /// Approximate heap bytes held (vertices, polygon tables, index entries).
     pub fn heap_bytes(&self) -> usize {
-        let polys = self.road.len() + self.marks.len();
-        self.points.capacity() * 8 + polys * (8 + std::mem::size_of::<Entry>() + 16)
+        let polys = self.road.capacity() + self.marks.capacity();
+        let entries = self.road_index.size() + self.mark_index.size();
+        // Index nodes: about one per entry's worth of child pointers again.
+        self.points.capacity() * 8 + polys * 8 + entries * (std::mem::size_of::<Entry>() + 16)
     }
 }

@@ -219,3 +219,19 @@ fn rendering_is_deterministic() {
     assert_eq!(a.render_network_input(&snap), b.render_network_input(&snap));
     assert_eq!(a.render_rgb(&snap), a.render_rgb(&snap));
 }
+
+#[test]
+fn static_layers_are_culled_to_the_view() {
+    let map = straight_road("broken");
+    let mut bev = faithful(&map);
+    // 300 m beside the road: nothing but the ego (and its arrow dot).
+    let snap = snapshot(0.0, 300.0, 0.0);
+    let m = bev.render_masks(&snap);
+    assert!(m.bits.iter().all(|&b| b & (Layer::Road.bit() | Layer::Lanes.bit()) == 0));
+    // 50 m from it, facing it: the road (7 m + outlines, 3.75 m each side of its centre
+    // line) runs across the image at row 200.
+    let snap = snapshot(0.0, 50.0, -90.0);
+    let m = bev.render_masks(&snap);
+    assert!(m.get(Layer::Road, 200 + 30, 400) && m.get(Layer::Road, 200 - 30, 10));
+    assert!(!m.get(Layer::Road, 200 + 45, 400) && !m.get(Layer::Road, 200 - 45, 400));
+}

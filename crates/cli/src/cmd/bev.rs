@@ -1,7 +1,7 @@
 //! `priboot bev`: PRIBOOT's bird's-eye view of a map at one ego pose, with an optional route,
 //! as a PNG (full 1000x800 or the network's 224x224) and optionally its 14 masks.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
 use clap::Args;
@@ -71,7 +71,12 @@ fn parse_points(text: &str) -> anyhow::Result<Vec<Vec3>> {
 }
 
 /// The dense route of `id` in `file`, from the point nearest the ego on.
-fn planned_route(map: &Map, file: &PathBuf, id: &str, ego: (f64, f64)) -> anyhow::Result<Vec<Vec3>> {
+fn planned_route(
+    map: &Map,
+    file: &PathBuf,
+    id: &str,
+    ego: (f64, f64),
+) -> anyhow::Result<Vec<Vec3>> {
     let routes = priboot_routes::read_route_file(file)?;
     let Some(route) = routes.route(id) else {
         bail!("{}: no route with id {id:?}", file.display());
@@ -134,14 +139,26 @@ pub fn run(a: BevArgs) -> anyhow::Result<()> {
         bev.render_rgb(&snap)
     };
     img.save_png(&a.output)?;
-    println!("wrote {} ({}x{})", a.output.display(), img.width, img.height);
+    println!(
+        "wrote {} ({}x{})",
+        a.output.display(),
+        img.width,
+        img.height
+    );
     if let Some(dir) = &a.masks_dir {
-        std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display()))?;
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("{}: cannot create", dir.display()))?;
         let masks = bev.render_masks(&snap);
         for layer in Layer::ALL {
             let data: Vec<u8> = masks.layer(layer).iter().map(|&v| v * 255).collect();
             let path = dir.join(format!("{:02}_{}.png", layer.index(), layer.name()));
-            write_png(&path, FULL_COLS, FULL_ROWS, png::ColorType::Grayscale, &data)?;
+            write_png(
+                &path,
+                FULL_COLS,
+                FULL_ROWS,
+                png::ColorType::Grayscale,
+                &data,
+            )?;
         }
         println!("wrote 14 masks to {}", dir.display());
     }
@@ -155,7 +172,10 @@ mod tests {
     #[test]
     fn pose_and_points_parse_or_say_why() {
         assert_eq!(parse_at("1.5,-2,90").unwrap(), (1.5, -2.0, 90.0));
-        assert!(parse_at("1,2").unwrap_err().to_string().contains("three numbers"));
+        assert!(parse_at("1,2")
+            .unwrap_err()
+            .to_string()
+            .contains("three numbers"));
         assert!(parse_at("1,x,3").unwrap_err().to_string().contains("\"x\""));
         let p = parse_points("0,0; 10,-2;").unwrap();
         assert_eq!(p.len(), 2);
