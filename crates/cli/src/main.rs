@@ -22,8 +22,10 @@ enum Command {
     Map(cmd::map::MapArgs),
     /// Route files (Leaderboard 2.0 / Bench2Drive XML): inspect and plan dense routes.
     Routes(cmd::routes::RoutesArgs),
-    /// CARLA recorder files (.log): inspect.
+    /// CARLA recorder files (.log) and priboot driving logs (.pdl): inspect, render the BEV.
     Log(cmd::log::LogArgs),
+    /// Convert other tools' recordings (CARLA recorder files) into priboot driving logs.
+    Import(cmd::import::ImportArgs),
     /// Drive route files in the closed-loop simulator and score them like Leaderboard 2.0.
     Eval(cmd::eval::EvalArgs),
     /// Render PRIBOOT's bird's-eye view at a pose on a map.
@@ -39,6 +41,7 @@ fn main() -> ExitCode {
         Command::Map(args) => cmd::map::run(args),
         Command::Routes(args) => cmd::routes::run(args),
         Command::Log(args) => cmd::log::run(args),
+        Command::Import(args) => cmd::import::run(args),
         Command::Bev(args) => cmd::bev::run(args),
         Command::Eval(args) => cmd::eval::run(args),
         Command::Model(args) => cmd::model::run(args),

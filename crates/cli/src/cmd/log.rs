@@ -1,5 +1,7 @@
-//! `priboot log ...`: CARLA recorder files. `info` prints a summary like CARLA's
-//! `show_recorder_file_info`; the reading itself is in `priboot-carla-log`.
+//! `priboot log ...`: CARLA recorder files and priboot driving logs. `info` prints a summary
+//! (for recorder files like CARLA's `show_recorder_file_info`); `bev` renders the hero's
+//! bird's-eye view of one frame (PNG) or of the whole log (GIF), to check an import by eye.
+//! The reading itself is in `priboot-carla-log` and `priboot-drivelog`.
 use anyhow::Context;
 use clap::{Args, Subcommand};
 use priboot_carla_log::{
@@ -18,8 +20,39 @@ pub struct LogArgs {
 
 #[derive(Subcommand)]
 enum LogCommand {
-    /// Summary of a CARLA recorder file, like CARLA's show_recorder_file_info.
+    /// Summary of a CARLA recorder file, like CARLA's show_recorder_file_info, or of a
+    /// priboot driving log (.pdl).
     Info(InfoArgs),
+    /// The hero's bird's-eye view of a CARLA recording (imported on the fly) or a driving
+    /// log: one frame as PNG, or the whole log as an animated GIF.
+    Bev(BevArgs),
+}
+
+#[derive(Args)]
+pub struct BevArgs {
+    /// CARLA recorder file (.log) or priboot driving log (.pdl)
+    pub file: PathBuf,
+    /// OpenDRIVE map of the log's town
+    #[arg(long)]
+    pub map: PathBuf,
+    /// Frame to render (20 Hz frame index, from 0)
+    #[arg(long, default_value_t = 0, conflicts_with = "gif")]
+    pub frame: u64,
+    /// Render every frame into an animated GIF instead
+    #[arg(long)]
+    pub gif: bool,
+    /// GIF: keep every n-th frame (2 = 10 frames a second)
+    #[arg(long, default_value_t = 2)]
+    pub every: u64,
+    /// Shrink by this factor (GIF default 2: 400x500 pixels)
+    #[arg(long)]
+    pub scale: Option<usize>,
+    /// BEV preset: faithful (PRIBOOT's drawing) or priboot
+    #[arg(long, default_value = "faithful")]
+    pub preset: String,
+    /// Output .png (or .gif with --gif)
+    #[arg(short, long)]
+    pub output: PathBuf,
 }
 
 #[derive(Args)]
@@ -38,10 +71,182 @@ pub struct InfoArgs {
 pub fn run(args: LogArgs) -> anyhow::Result<()> {
     match args.command {
         LogCommand::Info(a) => info(a),
+        LogCommand::Bev(a) => bev(a),
     }
 }
 
+/// `log info` on a driving log: header, frames, size.
+fn drive_log_info(path: &std::path::Path) -> anyhow::Result<()> {
+    let mut r = priboot_drivelog::DriveLogReader::open(path)?;
+    let h = r.header().clone();
+    let (mut frames, mut actors, mut first, mut last) = (0u64, 0usize, None, 0.0);
+    let mut damage = None;
+    loop {
+        match r.next_frame() {
+            Ok(Some(f)) => {
+                frames += 1;
+                actors = actors.max(f.snapshot.actors.len());
+                first.get_or_insert(f.snapshot.time_s);
+                last = f.snapshot.time_s;
+            }
+            Ok(None) => break,
+            Err(e) => {
+                damage = Some(e);
+                break;
+            }
+        }
+    }
+    let size = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
+    println!("File: {}", path.display());
+    println!("Format: priboot driving log, version {}", r.version());
+    println!(
+        "Town: {}   Route id: {:?}   Source: {}   Agent: {:?}",
+        h.town, h.route_id, h.source, h.agent
+    );
+    println!("FPS: {}   Route: {} points", h.fps, h.route.len());
+    println!(
+        "Frames: {frames}   Duration: {:.2} s   Most actors in a frame: {actors}",
+        first.map(|f| last - f).unwrap_or(0.0)
+    );
+    println!(
+        "Size: {size} bytes ({:.0} bytes/frame)",
+        size as f64 / frames.max(1) as f64
+    );
+    for (k, v) in &h.extra {
+        println!("  {k}: {v}");
+    }
+    if let Some(e) = damage {
+        anyhow::bail!("{e} (the {frames} frames before it are complete)");
+    }
+    Ok(())
+}
+
+fn bev(a: BevArgs) -> anyhow::Result<()> {
+    use priboot_bev::{BevConfig, BevRenderer, Preset, RgbImage};
+    let preset = Preset::parse(&a.preset)
+        .with_context(|| format!("--preset {:?}: use faithful or priboot", a.preset))?;
+    let map = priboot_map::Map::from_file(&a.map)
+        .with_context(|| format!("loading map {}", a.map.display()))?;
+    let mut renderer = BevRenderer::new(&map, BevConfig::new(preset));
+    let shrink = |img: RgbImage, k: usize| -> RgbImage {
+        if k <= 1 {
+            return img;
+        }
+        // Nearest pixel: the BEV is flat colours, so no averaging is needed.
+        let (w, h) = (img.width / k, img.height / k);
+        let mut out = RgbImage::new(w, h);
+        for r in 0..h {
+            for c in 0..w {
+                let i = (r * w + c) * 3;
+                out.data[i..i + 3].copy_from_slice(&img.pixel(r * k, c * k));
+            }
+        }
+        out
+    };
+    if !a.gif {
+        let mut found = None;
+        crate::cmd::import::for_each_frame(&a.file, &map, |f| {
+            if f.snapshot.frame == a.frame {
+                found = Some(f.snapshot.clone());
+                return Ok(false);
+            }
+            Ok(true)
+        })
+        .with_context(|| format!("reading {}", a.file.display()))?;
+        let snap = found.with_context(|| {
+            format!(
+                "{}: no frame {} (frames are 20 Hz indices from 0)",
+                a.file.display(),
+                a.frame
+            )
+        })?;
+        let img = shrink(renderer.render_rgb(&snap), a.scale.unwrap_or(1));
+        img.save_png(&a.output)
+            .with_context(|| format!("writing {}", a.output.display()))?;
+        println!(
+            "frame {} (t = {:.2} s): ego at ({:.2}, {:.2}) yaw {:.1}, {} actors, {} lights -> {}",
+            snap.frame,
+            snap.time_s,
+            snap.ego.pose.location.x,
+            snap.ego.pose.location.y,
+            snap.ego.pose.yaw_deg,
+            snap.actors.len(),
+            snap.traffic_lights.len(),
+            a.output.display()
+        );
+        return Ok(());
+    }
+    let k = a.scale.unwrap_or(2).max(1);
+    let every = a.every.max(1);
+    let file = std::fs::File::create(&a.output)
+        .with_context(|| format!("creating {}", a.output.display()))?;
+    let mut enc: Option<gif::Encoder<std::io::BufWriter<std::fs::File>>> = None;
+    let mut file = Some(std::io::BufWriter::new(file));
+    let mut written = 0u64;
+    let delay_cs = (every * 5) as u16; // 20 Hz frames, GIF delays in 1/100 s
+    crate::cmd::import::for_each_frame(&a.file, &map, |f| {
+        if f.snapshot.frame % every != 0 {
+            return Ok(true);
+        }
+        let img = shrink(renderer.render_rgb(&f.snapshot), k);
+        if enc.is_none() {
+            let mut e = gif::Encoder::new(
+                file.take().expect("one encoder"),
+                img.width as u16,
+                img.height as u16,
+                &[],
+            )?;
+            e.set_repeat(gif::Repeat::Infinite)?;
+            enc = Some(e);
+        }
+        let mut frame = gif_frame(&img);
+        frame.delay = delay_cs;
+        enc.as_mut().expect("set above").write_frame(&frame)?;
+        written += 1;
+        Ok(true)
+    })
+    .with_context(|| format!("reading {}", a.file.display()))?;
+    drop(enc);
+    println!(
+        "{written} frames ({} ms apart) -> {}",
+        delay_cs as u64 * 10,
+        a.output.display()
+    );
+    Ok(())
+}
+
+/// A GIF frame of a BEV image: its few flat colours as an exact palette, or quantised when
+/// there are more than 256.
+fn gif_frame(img: &priboot_bev::RgbImage) -> gif::Frame<'static> {
+    let mut palette: Vec<[u8; 3]> = Vec::new();
+    let mut index = Vec::with_capacity(img.width * img.height);
+    for px in img.data.chunks_exact(3) {
+        let c = [px[0], px[1], px[2]];
+        let i = match palette.iter().position(|p| *p == c) {
+            Some(i) => i,
+            None if palette.len() < 256 => {
+                palette.push(c);
+                palette.len() - 1
+            }
+            None => {
+                return gif::Frame::from_rgb_speed(
+                    img.width as u16,
+                    img.height as u16,
+                    &img.data,
+                    10,
+                )
+            }
+        };
+        index.push(i as u8);
+    }
+    let flat: Vec<u8> = palette.iter().flatten().copied().collect();
+    gif::Frame::from_palette_pixels(img.width as u16, img.height as u16, index, flat, None)
+}
+
 fn info(a: InfoArgs) -> anyhow::Result<()> {
+    if crate::cmd::import::is_drive_log(&a.file)? {
+        return drive_log_info(&a.file);
+    }
     // Locked stdout with write errors kept, so `| head` ends the output instead of panicking.
     let mut out = std::io::stdout().lock();
     let mut write_err: Option<std::io::Error> = None;
@@ -362,5 +567,21 @@ mod tests {
         ] {
             assert!(text.contains(needle), "missing {needle:?} in\n{text}");
         }
+    }
+}
+
+#[cfg(test)]
+mod bev_tests {
+    use super::gif_frame;
+
+    #[test]
+    fn gif_frames_keep_the_bev_colours_exactly() {
+        let mut img = priboot_bev::RgbImage::new(3, 2);
+        img.data[..3].copy_from_slice(&[255, 0, 0]);
+        img.data[15..18].copy_from_slice(&[1, 2, 3]);
+        let f = gif_frame(&img);
+        let pal = f.palette.clone().unwrap();
+        assert_eq!(pal, vec![255, 0, 0, 0, 0, 0, 1, 2, 3]);
+        assert_eq!(&f.buffer[..], &[0, 1, 1, 1, 1, 2]);
     }
 }

@@ -1,5 +1,6 @@
 pub mod bev;
 pub mod eval;
+pub mod import;
 pub mod log;
 pub mod map;
 pub mod model;
