@@ -3,6 +3,8 @@
 //! its heading has turned by more than 1.8 degrees (every 1 m tested), straight lanes are one
 //! chord. Nearest chord in 3-D, then the along-chord distance (2-D) is walked on the lane.
 
+use std::sync::OnceLock;
+
 use rstar::{PointDistance, RTree, RTreeObject, AABB};
 
 use crate::map::Map;
@@ -92,11 +94,17 @@ impl Segment {
 #[derive(Debug, Default)]
 pub(crate) struct SpatialIndex {
     chords: Vec<Segment>,
-    trees: Vec<(LaneType, RTree<Piece>)>,
-    /// Every piece, for masks that take every type present.
-    all: RTree<Piece>,
+    /// R-trees (per lane type, and one over every piece), built on the first query the
+    /// grid cannot answer: far-from-lane queries are rare, and the build stays cheap.
+    trees: OnceLock<Trees>,
     present: u32,
     grid: Grid,
+}
+
+#[derive(Debug)]
+struct Trees {
+    by_type: Vec<(LaneType, RTree<Piece>)>,
+    all: RTree<Piece>,
 }
 
 /// Uniform 2-D grid over the pieces: answers near-lane queries (the per-tick case) by
@@ -241,19 +249,13 @@ impl SpatialIndex {
                 section_segments(map, ri, si, &mut segs);
             }
         }
-        // One tree per lane type present, over pieces of the chords.
-        let mut by_type: Vec<(LaneType, Vec<Piece>)> = Vec::new();
+        // Pieces of the chords, with their lane types.
         let mut every = Vec::with_capacity(segs.len() * 2);
         let mut every_types = Vec::with_capacity(segs.len() * 2);
+        let mut present = 0;
         for (ci, s) in segs.iter().enumerate() {
             let lt = map.lanes[s.lane as usize].lane_type;
-            let i = match by_type.iter().position(|(t, _)| *t == lt) {
-                Some(i) => i,
-                None => {
-                    by_type.push((lt, Vec::new()));
-                    by_type.len() - 1
-                }
-            };
+            present |= lt.0;
             let len = ((s.b[0] - s.a[0]).powi(2) + (s.b[1] - s.a[1]).powi(2) + (s.b[2] - s.a[2]).powi(2)).sqrt();
             let n = ((len / PIECE_M).ceil() as usize).max(1);
             let lerp = |f: f64| {
@@ -267,27 +269,36 @@ impl SpatialIndex {
                 ]
             };
             for j in 0..n {
-                let piece = Piece {
+                every.push(Piece {
                     a: lerp(j as f64 / n as f64),
                     b: lerp((j + 1) as f64 / n as f64),
                     chord: ci as u32,
-                };
-                every.push(piece.clone());
+                });
                 every_types.push(lt.0);
-                by_type[i].1.push(piece);
             }
         }
-        let present = by_type.iter().fold(0, |m, (t, _)| m | t.0);
         SpatialIndex {
             chords: segs,
-            trees: by_type
-                .into_iter()
-                .map(|(t, v)| (t, RTree::bulk_load(v)))
-                .collect(),
-            all: RTree::bulk_load(every.clone()),
+            trees: OnceLock::new(),
             present,
             grid: Grid::build(every, every_types),
         }
+    }
+
+    fn trees(&self) -> &Trees {
+        self.trees.get_or_init(|| {
+            let mut by_type: Vec<(LaneType, Vec<Piece>)> = Vec::new();
+            for (p, &t) in self.grid.pieces.iter().zip(&self.grid.types) {
+                match by_type.iter().position(|(x, _)| x.0 == t) {
+                    Some(i) => by_type[i].1.push(p.clone()),
+                    None => by_type.push((LaneType(t), vec![p.clone()])),
+                }
+            }
+            Trees {
+                by_type: by_type.into_iter().map(|(t, v)| (t, RTree::bulk_load(v))).collect(),
+                all: RTree::bulk_load(self.grid.pieces.clone()),
+            }
+        })
     }
 
     /// Nearest segment of a lane whose type intersects `mask`.
@@ -296,11 +307,12 @@ impl SpatialIndex {
         if let Some(hit) = self.grid.nearest(&q, mask.0) {
             return hit.map(|pc| &self.chords[pc.chord as usize]);
         }
+        let trees = self.trees();
         if mask.0 & self.present == self.present {
-            return self.all.nearest_neighbor(q).map(|pc| &self.chords[pc.chord as usize]);
+            return trees.all.nearest_neighbor(q).map(|pc| &self.chords[pc.chord as usize]);
         }
         let mut best: Option<(&Piece, f64)> = None;
-        for (t, tree) in &self.trees {
+        for (t, tree) in &trees.by_type {
             if !t.intersects(mask) {
                 continue;
             }
@@ -379,16 +391,13 @@ fn section_segments(map: &Map, ri: usize, si: usize, out: &mut Vec<Segment>) {
             .map(|&k| map.lanes[k as usize].raw_index as usize)
             .collect();
         let n = side.len();
-        let mut pts = vec![[0.0; 3]; n];
-        let mut dirs = vec![[0.0; 3]; n];
-        // Per lane: chord start (s, point, tangent).
-        let mut cur: Vec<(f64, [f64; 3], [f64; 3])> = Vec::with_capacity(n);
-        let eval = |s: f64, pts: &mut [[f64; 3]], dirs: &mut [[f64; 3]]| {
+        let sign = if right { -1.0 } else { 1.0 };
+        // One step: the road pose and, per lane, its lateral t and centre heading.
+        let mut ts = vec![0.0; n];
+        let mut heads = vec![0.0; n];
+        let eval = |s: f64, ts: &mut [f64], heads: &mut [f64]| {
             let p = road_pose(road, s);
             let ds = s - sec.s;
-            let (sh, ch) = p.hdg.sin_cos();
-            let (sp, cp) = if p.slope == 0.0 { (0.0, 1.0) } else { p.slope.sin_cos() };
-            let sign = if right { -1.0 } else { 1.0 };
             let (mut acc, mut dacc) = (0.0, 0.0);
             for (i, &raw) in raws.iter().enumerate() {
                 let lane = &sec.lanes[raw];
@@ -396,30 +405,48 @@ fn section_segments(map: &Map, ri: usize, si: usize, out: &mut Vec<Segment>) {
                     Some(j) => (lane.widths[j].eval(ds), lane.widths[j].deriv(ds)),
                     None => (0.0, 0.0),
                 };
-                let t = sign * (acc + 0.5 * w);
-                let dt = sign * (dacc + 0.5 * dw);
+                ts[i] = sign * (acc + 0.5 * w);
+                heads[i] = p.hdg + sign * (dacc + 0.5 * dw) + p.d_offset;
                 acc += w;
                 dacc += dw;
-                let (x, y) = (p.x - t * sh, p.y + t * ch);
-                pts[i] = [x as f32 as f64, -y as f32 as f64, p.z as f32 as f64];
-                let (sy, cy) = (p.hdg + dt + p.d_offset).sin_cos();
-                dirs[i] = [cp * cy, cp * sy, sp];
+            }
+            p
+        };
+        // Chord ends in single precision, as libcarla's tree stores them.
+        let point = |p: &crate::queries::RoadPose, t: f64| {
+            let (sh, ch) = p.hdg.sin_cos();
+            let (x, y) = (p.x - t * sh, p.y + t * ch);
+            [x as f32 as f64, -y as f32 as f64, p.z as f32 as f64]
+        };
+        // libcarla compares forward vectors (pitch = slope taken in radians); on flat
+        // ground that is the heading difference, no trigonometry needed.
+        let turned = |h0: f64, z0: f64, h1: f64, z1: f64| {
+            if z0 == 0.0 && z1 == 0.0 {
+                let d = (h1 - h0).rem_euclid(std::f64::consts::TAU);
+                d.min(std::f64::consts::TAU - d) > ANGLE_THRESHOLD
+            } else {
+                let (s0, c0) = h0.sin_cos();
+                let (s1, c1) = h1.sin_cos();
+                let (sp0, cp0) = z0.sin_cos();
+                let (sp1, cp1) = z1.sin_cos();
+                let v0 = [cp0 * c0, cp0 * s0, sp0];
+                let v1 = [cp1 * c1, cp1 * s1, sp1];
+                dot(&v0, &v1) < cos_threshold()
             }
         };
-        eval(start, &mut pts, &mut dirs);
-        for i in 0..n {
-            cur.push((start, pts[i], dirs[i]));
-        }
-        let cos_max = cos_threshold();
+        let p0 = eval(start, &mut ts, &mut heads);
+        // Per lane: chord start (s, point, heading, slope).
+        let mut cur: Vec<(f64, [f64; 3], f64, f64)> =
+            (0..n).map(|i| (start, point(&p0, ts[i]), heads[i], p0.slope)).collect();
         let mut next_s = start;
         loop {
             let d = MIN_DELTA_S.min(remaining(next_s) - MICRO);
             if d < MICRO {
-                eval(next_s, &mut pts, &mut dirs);
+                let p = eval(next_s, &mut ts, &mut heads);
                 for i in 0..n {
                     out.push(Segment {
                         a: cur[i].1,
-                        b: pts[i],
+                        b: point(&p, ts[i]),
                         lane: side[i],
                         s_start: cur[i].0,
                         s_end: next_s,
@@ -428,17 +455,20 @@ fn section_segments(map: &Map, ri: usize, si: usize, out: &mut Vec<Segment>) {
                 break;
             }
             next_s = advance(next_s, d);
-            eval(next_s, &mut pts, &mut dirs);
+            let p = eval(next_s, &mut ts, &mut heads);
             for i in 0..n {
-                if dot(&cur[i].2, &dirs[i]) < cos_max || (cur[i].0 - next_s).abs() > MAX_SEGMENT_LENGTH {
+                if turned(cur[i].2, cur[i].3, heads[i], p.slope)
+                    || (cur[i].0 - next_s).abs() > MAX_SEGMENT_LENGTH
+                {
+                    let b = point(&p, ts[i]);
                     out.push(Segment {
                         a: cur[i].1,
-                        b: pts[i],
+                        b,
                         lane: side[i],
                         s_start: cur[i].0,
                         s_end: next_s,
                     });
-                    cur[i] = (next_s, pts[i], dirs[i]);
+                    cur[i] = (next_s, b, heads[i], p.slope);
                 }
             }
         }
@@ -463,7 +493,8 @@ mod tests {
             let q = [-20.0 + (i % 20) as f64 * 22.0, -20.0 + (i / 20) as f64 * 18.0, 0.0];
             for mask in [LaneType::DRIVING, LaneType::SIDEWALK, LaneType::ANY] {
                 let tree = idx
-                    .trees
+                    .trees()
+                    .by_type
                     .iter()
                     .filter(|(t, _)| t.intersects(mask))
                     .filter_map(|(_, t)| t.nearest_neighbor(q).map(|p| dist2(&p.a, &p.b, &q)))
