@@ -70,18 +70,18 @@ fn main() {
                 .filter(|q| map.get_waypoint(**q, true, LaneType::DRIVING).is_some())
                 .count()
         });
-        eprintln!("near-lane queries only: {:.0} ns", t_near.as_secs_f64() * 1e9 / near.len() as f64);
         let (t_x, _) = best(5, || {
             wps.iter()
                 .filter_map(|w| map.waypoint_xodr(w.road_id, w.lane_id, w.s))
                 .count()
         });
         println!(
-            "map={f} build_ms={:.2} generate_waypoints_2_ms={:.3} waypoints={} get_waypoint_ns={:.0} queries={} hits={hits} waypoint_xodr_ns={:.0} chords={}",
+            "map={f} build_ms={:.2} generate_waypoints_2_ms={:.3} waypoints={} get_waypoint_ns={:.0} get_waypoint_near_ns={:.0} queries={} hits={hits} waypoint_xodr_ns={:.0} chords={}",
             t_build.as_secs_f64() * 1e3,
             t_gen.as_secs_f64() * 1e3,
             wps.len(),
             t_q.as_secs_f64() * 1e9 / qs.len() as f64,
+            t_near.as_secs_f64() * 1e9 / near.len() as f64,
             qs.len(),
             t_x.as_secs_f64() * 1e9 / wps.len() as f64,
             map.index_segments()

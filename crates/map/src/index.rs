@@ -98,7 +98,10 @@ pub(crate) struct SpatialIndex {
     /// grid cannot answer: far-from-lane queries are rare, and the build stays cheap.
     trees: OnceLock<Trees>,
     present: u32,
+    /// Grid over every piece, and one per lane type present (a driving query then scans
+    /// driving pieces only).
     grid: Grid,
+    type_grids: Vec<(u32, Grid)>,
 }
 
 #[derive(Debug)]
@@ -124,9 +127,9 @@ struct Grid {
     types: Vec<u32>,
 }
 
-const CELL_M: f64 = 8.0;
-/// Rings scanned before falling back to the R-trees (~ 6 cells = 48 m).
-const MAX_RINGS: i64 = 6;
+const CELL_M: f64 = 5.0;
+/// Rings scanned before falling back to the R-trees (~ 8 cells = 40 m).
+const MAX_RINGS: i64 = 8;
 
 impl Grid {
     fn build(pieces: Vec<Piece>, types: Vec<u32>) -> Grid {
@@ -277,11 +280,26 @@ impl SpatialIndex {
                 every_types.push(lt.0);
             }
         }
+        let mut type_grids = Vec::new();
+        for bit in 0..32 {
+            let tb = 1u32 << bit;
+            if present & tb == 0 {
+                continue;
+            }
+            let (p, ty): (Vec<Piece>, Vec<u32>) = every
+                .iter()
+                .zip(&every_types)
+                .filter(|(_, &t)| t == tb)
+                .map(|(p, &t)| (p.clone(), t))
+                .unzip();
+            type_grids.push((tb, Grid::build(p, ty)));
+        }
         SpatialIndex {
             chords: segs,
             trees: OnceLock::new(),
             present,
             grid: Grid::build(every, every_types),
+            type_grids,
         }
     }
 
@@ -304,7 +322,17 @@ impl SpatialIndex {
     /// Nearest segment of a lane whose type intersects `mask`.
     pub(crate) fn nearest(&self, p: &Location, mask: LaneType) -> Option<&Segment> {
         let q = [p.x as f32 as f64, p.y as f32 as f64, p.z as f32 as f64];
-        if let Some(hit) = self.grid.nearest(&q, mask.0) {
+        let wanted = mask.0 & self.present;
+        if wanted == 0 {
+            return None;
+        }
+        if wanted.is_power_of_two() {
+            if let Some((_, g)) = self.type_grids.iter().find(|(t, _)| *t == wanted) {
+                if let Some(hit) = g.nearest(&q, mask.0) {
+                    return hit.map(|pc| &self.chords[pc.chord as usize]);
+                }
+            }
+        } else if let Some(hit) = self.grid.nearest(&q, mask.0) {
             return hit.map(|pc| &self.chords[pc.chord as usize]);
         }
         let trees = self.trees();
