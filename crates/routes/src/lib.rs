@@ -7,16 +7,19 @@
 //!   `priboot_map::Map`); [`DenseRoute::leaderboard_route_length_m`] is `meta.route_length`,
 //!   [`DenseRoute::scenarios_on_route`] the scenarios the Leaderboard keeps,
 //!   [`DenseRoute::gps_route`] the GPS copy agents get.
+//! - [`generate_routes`]: seeded random routes on any map; [`write_route_file`] writes them.
 
 mod carla_math;
 pub mod catalogue;
 mod dense;
 mod error;
+mod generate;
 mod gps;
 mod model;
 mod network;
 mod parse;
 mod planner;
+mod write;
 
 pub use catalogue::{scenario_type, ScenarioFamily, ScenarioOrigin, ScenarioType, SCENARIO_TYPES};
 pub use dense::{
@@ -24,6 +27,8 @@ pub use dense::{
     SCENARIO_DIST_THRESHOLD_M,
 };
 pub use error::RouteFileError;
+pub use generate::{generate_routes, RouteGenError, RouteGenSpec};
+pub use write::write_route_file;
 pub use gps::{location_to_gps, GeoReference, GpsPoint};
 pub use model::{
     Param, ParamValue, Route, RouteFile, ScenarioConfig, TriggerPoint, WeatherKeyframe,

@@ -1,6 +1,7 @@
 //! `priboot routes ...`: inspect route files and plan their dense routes.
 
 mod dense;
+mod generate;
 mod info;
 mod plan;
 
@@ -16,11 +17,14 @@ pub struct RoutesArgs {
 enum RoutesCommand {
     Info(info::InfoArgs),
     Dense(dense::DenseArgs),
+    /// Seeded random routes on a map, written as a Leaderboard 2.0 route file.
+    Generate(generate::GenerateArgs),
 }
 
 pub fn run(args: RoutesArgs) -> anyhow::Result<()> {
     match args.command {
         RoutesCommand::Info(a) => info::run(a),
         RoutesCommand::Dense(a) => dense::run(a),
+        RoutesCommand::Generate(a) => generate::run(a),
     }
 }

@@ -1,0 +1,101 @@
+//! Seeded route generation: plannable, long enough, deterministic, and readable back.
+
+use priboot_map::Map;
+use priboot_routes::{
+    generate_routes, parse_route_file, write_route_file, RouteGenError, RouteGenSpec, RoutePlanner,
+};
+use std::path::Path;
+
+fn generated_town() -> Map {
+    let spec = priboot_towngen::TownSpec::new(1000.0, 3);
+    let text = priboot_towngen::generate_town(&spec).unwrap();
+    Map::from_xodr_str("Generated", &text).unwrap()
+}
+
+#[test]
+fn generated_routes_plan_to_their_length_and_read_back() {
+    let map = generated_town();
+    let spec = RouteGenSpec {
+        count: 3,
+        length_m: 600.0,
+        seed: 11,
+        ..Default::default()
+    };
+    let file = generate_routes(&map, &spec).unwrap();
+    assert_eq!(file.routes.len(), 3);
+    let planner = RoutePlanner::new(&map);
+    for r in &file.routes {
+        let dense = planner.plan(&r.keypoints).unwrap();
+        assert!(dense.length_m() >= 540.0, "{} m", dense.length_m());
+        assert!(r.keypoints.len() >= 3);
+        assert_eq!(r.town, "Generated");
+    }
+    let text = write_route_file(&file);
+    let back = parse_route_file(&text, Path::new("generated.xml")).unwrap();
+    assert_eq!(back.routes.len(), 3);
+    for (a, b) in file.routes.iter().zip(&back.routes) {
+        assert_eq!(a.id, b.id);
+        assert_eq!(a.keypoints, b.keypoints, "keypoints survive the XML");
+        assert_eq!(a.weathers, b.weathers);
+    }
+}
+
+#[test]
+fn same_seed_same_routes_other_seed_other_routes() {
+    let map = generated_town();
+    let spec = RouteGenSpec {
+        count: 2,
+        length_m: 400.0,
+        seed: 5,
+        ..Default::default()
+    };
+    let a = write_route_file(&generate_routes(&map, &spec).unwrap());
+    let b = write_route_file(&generate_routes(&map, &spec).unwrap());
+    assert_eq!(a, b);
+    let c = write_route_file(&generate_routes(&map, &RouteGenSpec { seed: 6, ..spec }).unwrap());
+    assert_ne!(a, c);
+}
+
+#[test]
+fn real_town_routes_and_bad_specs() {
+    let map = Map::from_file(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/data/maps/Town01.xodr"
+    ))
+    .unwrap();
+    let file = generate_routes(
+        &map,
+        &RouteGenSpec {
+            count: 2,
+            length_m: 1000.0,
+            seed: 1,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(file.routes.iter().all(|r| r.town == map.name()));
+    let short = RouteGenSpec {
+        length_m: 10.0,
+        ..Default::default()
+    };
+    assert_eq!(
+        generate_routes(&map, &short).unwrap_err(),
+        RouteGenError::TooShort(10.0)
+    );
+    let bad_spacing = RouteGenSpec {
+        keypoint_spacing_m: 1.0,
+        ..Default::default()
+    };
+    assert_eq!(
+        generate_routes(&map, &bad_spacing).unwrap_err(),
+        RouteGenError::BadSpacing(1.0)
+    );
+    let too_long = RouteGenSpec {
+        length_m: 1e6,
+        ..Default::default()
+    };
+    assert_eq!(
+        generate_routes(&map, &too_long).unwrap_err(),
+        RouteGenError::TooLong(1e6)
+    );
+}
