@@ -18,7 +18,10 @@ pub struct TownSummary {
     /// All roads: streets + ring corners + junction connecting roads.
     pub roads: usize,
     pub streets: usize,
+    /// Connecting roads for driving (every permitted movement).
     pub connecting_roads: usize,
+    /// Junction roads that carry only a curb and sidewalk (the far side of a T-junction).
+    pub walkway_roads: usize,
     pub junctions: usize,
     pub signalised_junctions: usize,
     pub stop_junctions: usize,
@@ -200,6 +203,7 @@ impl<'a> Builder<'a> {
             succ: None,
             speed_kmh: prof.speed_kmh,
             center_mark: center_mark(&prof),
+            lane_offset: 0.0,
             left: street_side(&prof, 1),
             right: street_side(&prof, -1),
             signals: Vec::new(),
@@ -287,6 +291,7 @@ impl<'a> Builder<'a> {
             }),
             speed_kmh: prof.speed_kmh,
             center_mark: center_mark(&prof),
+            lane_offset: 0.0,
             left: std::mem::take(&mut left),
             right: std::mem::take(&mut right),
             signals: Vec::new(),
@@ -455,12 +460,108 @@ impl<'a> Builder<'a> {
                 self.sum.connecting_roads += 1;
             }
         }
+        if present.len() == 3 {
+            self.far_side_walkway(n, jid, &present, &mut junction)?;
+        }
         match control {
             Control::Signals => self.sum.signalised_junctions += 1,
             Control::Stop(_) => self.sum.stop_junctions += 1,
             Control::Corner => {}
         }
         self.net.junctions.push(junction);
+        Ok(())
+    }
+
+    /// At a T-junction the side facing the stem has no corner: a junction road carrying only
+    /// the curb strip and sidewalk straight across keeps that sidewalk continuous.
+    fn far_side_walkway(
+        &mut self,
+        n: usize,
+        jid: u64,
+        present: &[Dir],
+        junction: &mut Junction,
+    ) -> Result<(), TownGenError> {
+        let g = self.g;
+        let Some(missing) = DIRS.iter().copied().find(|d| !present.contains(d)) else {
+            return Ok(());
+        };
+        // Enter on the through arm from which the missing arm lies to the right.
+        let Some(a) = present.iter().copied().find(|&a| {
+            present.contains(&a.opposite())
+                && angle_diff(a.opposite().angle(), missing.angle()) < 0.0
+        }) else {
+            return Err(TownGenError::Geometry(format!(
+                "T-junction {jid} has no through street"
+            )));
+        };
+        let b = a.opposite();
+        let (arm_a, arm_b) = match (self.arms[n][a as usize], self.arms[n][b as usize]) {
+            (Some(x), Some(y)) => (x, y),
+            _ => {
+                return Err(TownGenError::Geometry(format!(
+                    "T-junction {jid} lacks a street"
+                )))
+            }
+        };
+        let p = *g.arm_profile(n, a);
+        let (mx, my) = g.mouth(n, a);
+        let (bx, by) = g.mouth(n, b);
+        let start = Pose::new(mx, my, a.opposite().angle());
+        let (du, _) = start.to_local(bx, by);
+        let prims = vec![Prim::Line { length: du }];
+        let name = format!("Junction {jid} walkway {a:?} to {b:?}");
+        check_close(&name, end_pose(start, &prims), Pose::new(bx, by, b.angle()))?;
+        let (ca, cb) = (arm_a.contact, arm_b.contact);
+        let lane = |id, ty, w, idx: i32| Lane {
+            id,
+            ty,
+            width_a: w,
+            width_b: 0.0,
+            mark: Mark::NONE,
+            pred: Some(in_lane(ca, idx)),
+            succ: Some(out_lane(cb, idx)),
+        };
+        let right = vec![
+            lane(-1, LaneType::Shoulder, CURB_W, p.curb_index()),
+            lane(-2, LaneType::Sidewalk, p.sidewalk_w, p.sidewalk_index()),
+        ];
+        let id = self.id();
+        let lane_links = right
+            .iter()
+            .filter_map(|l| l.pred.map(|q| (q, l.id)))
+            .collect();
+        junction.connections.push(Connection {
+            id: junction.connections.len() as u32,
+            incoming: self.net.roads[arm_a.road].id,
+            connecting: id,
+            lane_links,
+        });
+        let road = Road {
+            id,
+            name,
+            junction: jid as i64,
+            start,
+            prims,
+            pred: Some(LinkTo::Road {
+                id: self.net.roads[arm_a.road].id,
+                contact: ca,
+            }),
+            succ: Some(LinkTo::Road {
+                id: self.net.roads[arm_b.road].id,
+                contact: cb,
+            }),
+            speed_kmh: p.speed_kmh,
+            center_mark: Mark::NONE,
+            // The curb starts where the street's parking (or outer driving) lane ends.
+            lane_offset: -(p.lanes as f64 * p.lane_w + p.parking_w),
+            left: Vec::new(),
+            right,
+            signals: Vec::new(),
+            refs: Vec::new(),
+            crosswalks: Vec::new(),
+        };
+        self.push_road(road);
+        self.sum.walkway_roads += 1;
         Ok(())
     }
 
@@ -559,6 +660,7 @@ impl<'a> Builder<'a> {
             }),
             speed_kmh: pa.speed_kmh.min(pb.speed_kmh),
             center_mark: Mark::NONE,
+            lane_offset: 0.0,
             left: Vec::new(),
             right,
             signals: Vec::new(),

@@ -152,6 +152,8 @@ pub(crate) struct Road {
     pub succ: Option<LinkTo>,
     pub speed_kmh: u32,
     pub center_mark: Mark,
+    /// Constant lane offset (OpenDRIVE `laneOffset` a), metres, positive to the left.
+    pub lane_offset: f64,
     /// Left lanes 1, 2, ... (outwards).
     pub left: Vec<Lane>,
     /// Right lanes -1, -2, ... (outwards).

@@ -169,7 +169,7 @@ fn road(w: &mut W, r: &Road) {
     w.raw("    <elevationProfile>\n");
     w.poly("      ", "elevation", "s", 0.0, 0.0);
     w.raw("    </elevationProfile>\n    <lateralProfile/>\n    <lanes>\n");
-    w.poly("      ", "laneOffset", "s", 0.0, 0.0);
+    w.poly("      ", "laneOffset", "s", r.lane_offset, 0.0);
     w.raw("      <laneSection s=\"0\">\n");
     if !r.left.is_empty() {
         w.raw("        <left>\n");

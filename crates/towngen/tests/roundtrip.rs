@@ -152,8 +152,12 @@ fn waypoints_cover_every_road_and_junction_flags_match_the_file() {
     let seen: BTreeSet<u32> = wps.iter().map(|w| w.road_id).collect();
     assert_eq!(
         seen.len(),
-        sum.roads,
-        "every road has a driving lane, so every road has waypoints"
+        sum.roads - sum.walkway_roads,
+        "every road but the walkways has a driving lane, so waypoints"
+    );
+    assert!(
+        sum.walkway_roads > 0,
+        "the test town should have T-junctions"
     );
     let junction_of: BTreeMap<u32, i64> = odr
         .roads
@@ -226,7 +230,10 @@ fn every_connecting_road_of_a_controlled_approach_is_governed_by_its_light_or_st
     for road in odr.roads.iter().filter(|r| r.junction >= 0) {
         let start = map
             .waypoint_xodr(road.id, -1, 0.0)
-            .expect("connecting roads drive along s on lane -1");
+            .expect("junction roads have a lane -1");
+        if start.lane_type != LaneType::DRIVING {
+            continue; // a walkway (curb + sidewalk only)
+        }
         let governing: Vec<_> = map
             .signals_for_lane(&start)
             .into_iter()

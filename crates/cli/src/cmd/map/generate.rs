@@ -35,10 +35,11 @@ pub fn run(a: GenerateArgs) -> anyhow::Result<()> {
         a.seed
     );
     println!(
-        "  roads {} ({} streets, {} connecting), junctions {} ({} signalised, {} stop-sign)",
+        "  roads {} ({} streets, {} connecting, {} walkways), junctions {} ({} signalised, {} stop-sign)",
         sum.roads,
         sum.streets,
         sum.connecting_roads,
+        sum.walkway_roads,
         sum.junctions,
         sum.signalised_junctions,
         sum.stop_junctions
