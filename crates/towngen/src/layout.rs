@@ -225,9 +225,9 @@ pub(crate) fn plan(spec: &TownSpec, rng: &mut ChaCha8Rng) -> Grid {
     let (nr, nc) = (ys.len(), xs.len());
     let mut rows = Vec::with_capacity(nr);
     let mut row_curved = Vec::with_capacity(nr);
-    for i in 0..nr {
+    for (i, y) in ys.iter().enumerate() {
         let ring = i == 0 || i + 1 == nr;
-        let suburb = ys[i].abs() > spec.downtown_radius_m;
+        let suburb = y.abs() > spec.downtown_radius_m;
         rows.push(if ring {
             ring_profile()
         } else {
@@ -237,9 +237,9 @@ pub(crate) fn plan(spec: &TownSpec, rng: &mut ChaCha8Rng) -> Grid {
     }
     let mut cols = Vec::with_capacity(nc);
     let mut col_curved = Vec::with_capacity(nc);
-    for j in 0..nc {
+    for (j, x) in xs.iter().enumerate() {
         let ring = j == 0 || j + 1 == nc;
-        let suburb = xs[j].abs() > spec.downtown_radius_m;
+        let suburb = x.abs() > spec.downtown_radius_m;
         cols.push(if ring {
             ring_profile()
         } else {
