@@ -190,6 +190,24 @@ pub(crate) struct FrameRecord {
     pub events: Vec<Event>,
 }
 
+/// [`FrameRecord`] borrowed from a [`DriveFrame`], for writing without copies. Same field
+/// names and order, so it encodes to the same bytes.
+#[derive(Serialize)]
+pub(crate) struct FrameRecordRef<'a> {
+    pub frame: u64,
+    pub time_s: f64,
+    pub ego: &'a ActorState,
+    pub actors: &'a [ActorState],
+    pub traffic_lights: &'a [TrafficLightSnapshot],
+    pub stop_zone: &'a Option<StopZone>,
+    pub route_start: u32,
+    pub route_len: u32,
+    pub route_points: Option<&'a [Vec3]>,
+    pub control: &'a Control,
+    pub measurements: &'a Measurements,
+    pub events: &'a [Event],
+}
+
 /// Where `route` sits in the header route: `Some((start, len))` when it is exactly that
 /// slice's points (an empty route is the empty slice at 0).
 pub(crate) fn route_slice(header_route: &[RoutePoint], route: &[Vec3]) -> Option<(u32, u32)> {

@@ -3,7 +3,7 @@
 
 use crate::error::DriveLogError;
 use crate::format::*;
-use crate::schema::{route_slice, DriveFrame, FrameRecord, LogHeader, FORMAT_VERSION};
+use crate::schema::{route_slice, DriveFrame, FrameRecordRef, LogHeader, FORMAT_VERSION};
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::Path;
@@ -95,21 +95,21 @@ impl<W: Write> DriveLogWriter<W> {
         let slice = self.find_route(&s.route);
         let (route_start, route_len, route_points) = match slice {
             Some((a, n)) => (a, n, None),
-            None => (0, 0, Some(s.route.clone())),
+            None => (0, 0, Some(&s.route[..])),
         };
-        let rec = FrameRecord {
+        let rec = FrameRecordRef {
             frame: s.frame,
             time_s: s.time_s,
-            ego: s.ego.clone(),
-            actors: s.actors.clone(),
-            traffic_lights: s.traffic_lights.clone(),
-            stop_zone: s.stop_zone.clone(),
+            ego: &s.ego,
+            actors: &s.actors,
+            traffic_lights: &s.traffic_lights,
+            stop_zone: &s.stop_zone,
             route_start,
             route_len,
             route_points,
-            control: frame.control,
-            measurements: frame.measurements,
-            events: frame.events.clone(),
+            control: &frame.control,
+            measurements: &frame.measurements,
+            events: &frame.events,
         };
         rmp_serde::encode::write_named(&mut self.raw, &rec).map_err(|e| self.err(e.to_string()))?;
         self.in_block += 1;
