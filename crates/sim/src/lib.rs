@@ -11,6 +11,7 @@ pub mod agent;
 pub mod blueprints;
 pub mod ego;
 pub mod eval;
+pub mod follow;
 pub mod geom;
 pub mod lanes;
 pub mod replay;

@@ -436,6 +436,13 @@ impl World {
         self.next_id
     }
 
+    /// Slot indices within the spawn ring around the ego (all slots without a radius).
+    fn candidates(&self, slots: &[(u32, f64, f64, f64)], min_m: f64) -> Vec<usize> {
+        (0..slots.len())
+            .filter(|&i| self.within_radius(slots[i].2, slots[i].3, min_m))
+            .collect()
+    }
+
     fn within_radius(&self, x: f64, y: f64, min_m: f64) -> bool {
         let d = (x - self.ego.x).hypot(y - self.ego.y);
         d >= min_m && self.cfg.radius_m.is_none_or(|r| d <= r)
@@ -449,11 +456,12 @@ impl World {
             return false;
         }
         let total_w: u32 = VEHICLES.iter().map(|b| b.weight).sum();
-        for _try in 0..60 {
-            let (p, d, x, y) = slots[self.rng.gen_range(0..slots.len())];
-            if !self.within_radius(x, y, min_m) {
-                continue;
-            }
+        let cands = self.candidates(slots, min_m);
+        if cands.is_empty() {
+            return false;
+        }
+        for _try in 0..30 {
+            let (p, d, x, y) = slots[cands[self.rng.gen_range(0..cands.len())]];
             let free = self
                 .vehicles
                 .iter()
@@ -484,11 +492,12 @@ impl World {
         if slots.is_empty() {
             return false;
         }
-        for _try in 0..60 {
-            let (p, d, x, y) = slots[self.rng.gen_range(0..slots.len())];
-            if !self.within_radius(x, y, min_m) {
-                continue;
-            }
+        let cands = self.candidates(slots, min_m);
+        if cands.is_empty() {
+            return false;
+        }
+        {
+            let (p, d, _, _) = slots[cands[self.rng.gen_range(0..cands.len())]];
             let width = self.ctx.graph.path(p).width;
             let id = self.take_id();
             let mut w = Walker {
