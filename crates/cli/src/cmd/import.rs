@@ -176,3 +176,55 @@ pub fn for_each_frame(
     result?;
     Ok(header)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data");
+
+    #[test]
+    fn carla_log_import_writes_a_readable_20hz_log_and_its_bev_renders() {
+        let dir = std::env::temp_dir().join(format!("priboot-cli-import-{}", std::process::id()));
+        let args = CarlaLogArgs {
+            file: format!("{DATA}/carla_logs/DistanceToLaneCenter_0.9.13.log").into(),
+            map: format!("{DATA}/maps/Town01.xodr").into(),
+            log_json: None,
+            output: dir.clone(),
+            keep_static_props: false,
+            agent: "test".into(),
+        };
+        carla_log(args).unwrap();
+        let out = dir.join("DistanceToLaneCenter_0.9.13.pdl");
+        assert!(is_drive_log(&out).unwrap());
+        let mut r = DriveLogReader::open(&out).unwrap();
+        assert_eq!(r.header().agent, "test");
+        assert_eq!(r.read_all().unwrap().len(), 250);
+        // `log bev` on the written log: the ego is drawn at its pixel.
+        let png = dir.join("bev.png");
+        crate::cmd::log::run_bev_for_test(&out, &format!("{DATA}/maps/Town01.xodr"), 100, &png)
+            .unwrap();
+        let img = png_pixels(&png);
+        assert_eq!((img.0, img.1), (800, 1000));
+        let px = &img.2[(700 * 800 + 400) * 3..][..3];
+        assert_ne!(px, &[0, 0, 0], "ego pixel is background");
+        // A frame past the end is an error, not an empty picture.
+        assert!(crate::cmd::log::run_bev_for_test(
+            &out,
+            &format!("{DATA}/maps/Town01.xodr"),
+            250,
+            &png
+        )
+        .is_err());
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    fn png_pixels(path: &Path) -> (usize, usize, Vec<u8>) {
+        let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+        let mut r = dec.read_info().unwrap();
+        let mut buf = vec![0; r.output_buffer_size().unwrap()];
+        let info = r.next_frame(&mut buf).unwrap();
+        buf.truncate(info.buffer_size());
+        (info.width as usize, info.height as usize, buf)
+    }
+}

@@ -585,3 +585,23 @@ mod bev_tests {
         assert_eq!(&f.buffer[..], &[0, 1, 1, 1, 1, 2]);
     }
 }
+
+/// `log bev --frame` for tests of other modules.
+#[cfg(test)]
+pub fn run_bev_for_test(
+    file: &std::path::Path,
+    map: &str,
+    frame: u64,
+    out: &std::path::Path,
+) -> anyhow::Result<()> {
+    bev(BevArgs {
+        file: file.to_path_buf(),
+        map: map.into(),
+        frame,
+        gif: false,
+        every: 2,
+        scale: None,
+        preset: "faithful".into(),
+        output: out.to_path_buf(),
+    })
+}
