@@ -79,6 +79,8 @@ fn real_recordings_import_at_20hz_on_town01_lanes() {
             (r0.x - mid.ego.pose.location.x).hypot(r0.y - mid.ego.pose.location.y) < 1.5,
             "{name}"
         );
+        // Recorded light actors stand at their map signal's pole (within 0.32 m on these logs).
+        assert!(report.lights_max_match_m < 1.0, "{name}: {report:?}");
         // Lights near the ego carry the map's stop lines.
         assert!(
             report.lights_matched > 0 && report.lights_matched * 10 >= report.lights_seen * 9,

@@ -116,8 +116,8 @@ fn print_report(input: &Path, out: &Path, r: &ImportReport, size: u64) {
         );
     }
     println!(
-        "traffic lights: {} recorded, {} matched to map signals; actors parked underground (left out): up to {} per frame; velocities derived from poses: {}",
-        r.lights_seen, r.lights_matched, r.underground_max, r.derived_velocities
+        "traffic lights: {} recorded, {} matched to map signals (poles up to {:.2} m apart); actors parked underground (left out): up to {} per frame; velocities derived from poses: {}",
+        r.lights_seen, r.lights_matched, r.lights_max_match_m, r.underground_max, r.derived_velocities
     );
     for w in &r.warnings {
         eprintln!("warning: {w}");

@@ -78,10 +78,13 @@ impl LightMatcher {
         m.map(|(i, d)| (&self.lights[i], d))
     }
 
-    /// Recorded lights seen so far, and how many matched a map light.
-    pub fn stats(&self) -> (usize, usize) {
+    /// Recorded lights seen so far, how many matched a map light, and the largest pole
+    /// distance of a match (metres).
+    pub fn stats(&self) -> (usize, usize, f64) {
         let n = self.matched.len();
-        (n, self.matched.values().filter(|m| m.is_some()).count())
+        let matched = self.matched.values().flatten();
+        let max = matched.clone().map(|m| m.1).fold(0.0, f64::max);
+        (n, matched.count(), max)
     }
 
     /// The snapshot of a recorded light: its recorded pole and state, the map's stop lines.

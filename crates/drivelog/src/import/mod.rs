@@ -80,6 +80,8 @@ pub struct ImportReport {
     /// Recorded light actors seen, and how many matched a map traffic light.
     pub lights_seen: usize,
     pub lights_matched: usize,
+    /// Largest distance between a recorded light and the map pole it matched, metres.
+    pub lights_max_match_m: f64,
     /// `log.json`, `recorder` or `none`.
     pub control_source: String,
     pub alignment: Option<Alignment>,
@@ -333,9 +335,10 @@ impl<'m> CarlaImport<'m> {
                 .push(format!("{} of {} frames made", next_k, self.report.frames));
             self.report.frames = next_k;
         }
-        let (seen, matched) = lights.stats();
+        let (seen, matched, max_m) = lights.stats();
         self.report.lights_seen = seen;
         self.report.lights_matched = matched;
+        self.report.lights_max_match_m = max_m;
         Ok(self.report)
     }
 
