@@ -36,14 +36,21 @@ fn main() {
         println!("town {size_m} m: {:.1} MB of OpenDRIVE text", text.len() as f64 / 1e6);
         Map::from_xodr_str("town", &text).expect("map")
     };
-    println!("map: {} lanes, built in {:.1?}; VmHWM {:.0} MB", map.lanes().len(), t.elapsed(), vm_hwm_mb());
+    println!(
+        "map: {} lanes, built in {:.1?}; VmRSS {:.0} MB, VmHWM {:.0} MB",
+        map.lanes().len(),
+        t.elapsed(),
+        status_mb("VmRSS:"),
+        vm_hwm_mb()
+    );
     let t = std::time::Instant::now();
     let statics = Arc::new(StaticLayers::build(&map));
     let (road, marks, verts) = statics.counts();
     println!(
-        "static layers: {road} road + {marks} marking polygons, {verts} vertices, ~{:.0} MB heap, built in {:.1?}; VmHWM {:.0} MB",
+        "static layers: {road} road + {marks} marking polygons, {verts} vertices, ~{:.0} MB heap, built in {:.1?}; VmRSS {:.0} MB, VmHWM {:.0} MB",
         statics.heap_bytes() as f64 / 1e6,
         t.elapsed(),
+        status_mb("VmRSS:"),
         vm_hwm_mb()
     );
     let mut bev = BevRenderer::with_static_layers(statics, BevConfig::new(Preset::Faithful));

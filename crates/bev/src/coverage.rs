@@ -170,9 +170,11 @@ impl CoverageAccumulator {
         }
     }
 
-    /// Resolves the layer: calls `f(index, coverage)` for every pixel with coverage > 0
-    /// (index = row * cols + col, coverage in (0, 1]) and clears the buffer.
-    pub fn drain(&mut self, mut f: impl FnMut(usize, f32)) {
+    /// Resolves the layer: calls `f(index, coverages)` for runs of pixels of one row
+    /// (index = row * cols + col of the run's first pixel; coverages in [0, 1], mostly > 0)
+    /// and clears the buffer.
+    pub fn drain(&mut self, mut f: impl FnMut(usize, &[f32])) {
+        let mut run = [0f32; BLOCK];
         for row in self.r0..self.r1.min(self.rows) {
             let mut dirty = std::mem::take(&mut self.dirty[row]);
             if dirty == 0 {
@@ -188,27 +190,23 @@ impl CoverageAccumulator {
                 let b = col / BLOCK;
                 let end = ((b + 1) * BLOCK).min(self.cols);
                 if dirty & (1 << b) != 0 {
-                    let end_acc = ((b + 1) * BLOCK).min(self.stride);
-                    for (c, v) in self.acc[base + col..base + end_acc].iter_mut().enumerate() {
+                    for (r, v) in run.iter_mut().zip(&mut self.acc[base + col..base + end]) {
                         sum += *v;
                         *v = 0.0;
-                        let a = sum.abs().min(1.0);
-                        if a > 1e-4 && col + c < self.cols {
-                            f(out + col + c, a);
-                        }
+                        *r = sum.abs().min(1.0);
                     }
+                    f(out + col, &run[..end - col]);
                     dirty &= !(1 << b);
                 } else {
                     let a = sum.abs().min(1.0);
                     if a > 1e-4 {
-                        for c in col..end {
-                            f(out + c, a);
-                        }
+                        run.fill(a);
+                        f(out + col, &run[..end - col]);
                     }
                 }
-                col = (b + 1) * BLOCK;
+                col = end;
             }
-            // Contributions at the last column(s) beyond `cols` (clamped edges).
+            // Contributions beyond the last column (edges clamped to the right border).
             for v in &mut self.acc[base + self.cols.min(col)..base + self.stride] {
                 *v = 0.0;
             }
@@ -228,7 +226,7 @@ mod tests {
             acc.add_polygon(p);
         }
         let mut out = vec![0.0; cols * rows];
-        acc.drain(|i, a| out[i] = a);
+        acc.drain(|i, run| out[i..i + run.len()].copy_from_slice(run));
         assert!(acc.acc.iter().all(|&v| v == 0.0), "drain clears");
         out
     }

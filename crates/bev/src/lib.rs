@@ -19,6 +19,30 @@
 //!
 //! Static layers are vector geometry culled with an R-tree ([`StaticLayers`]): memory grows
 //! with the lane network, not with the town's area.
+//!
+//! # Presets: the original's quirks
+//!
+//! | quirk of the original | `faithful` | `priboot` |
+//! |---|---|---|
+//! | pedestrians' boxes enlarged 5x | kept | true box, half sizes at least 0.5 m (stays visible at 224 px) |
+//! | bike colour: the dict's later SKY_BLUE overrides TURQUOISE_BLUE, close to the vehicles' blue | SKY_BLUE | TURQUOISE_BLUE |
+//! | motorbikes fail the bike substring test and are drawn as vehicles (thick arrows too) | vehicles | bikes |
+//! | lights are 1.2 m discs at the pole, beside the road | kept | 1 m band over each stop line the light governs (disc at the pole when it has none) |
+//! | construction props and lights escape the 25 m height filter (underground scenario props show) | kept | filtered |
+//! | the hero is filled with 0 in the vehicle mask, erasing other vehicles under it | kept (masks only; the ego layer hides it in RGB) | not erased |
+//! | teleport filter tests the *signed* velocity components (> 35 m/s) | kept | tests their magnitude |
+//!
+//! Both presets keep: driving lanes only, the 5 px road outline, markings by road-mark type
+//! (solid, broken 1 m / 2 m, double lines 0.5 m apart, drawn from each lane's side so a
+//! double centre line shows as three lines), no markings in junctions, boxes from the actor
+//! transform (bounding-box offsets ignored), the 150-point 3 m route, arrows of 2.7 px per
+//! m/s with 5 / 3 px tips, `static.prop.mesh` (LB2.0's parked-car meshes) not drawn.
+//!
+//! Where this differs from the original's pixels: shapes are rasterised straight in the ego
+//! frame from exact (unrounded) vertices with pixel-centre sampling, where the original
+//! draws into a world-aligned window with integer vertices and rotates it with nearest
+//! sampling; OpenCV's inclusive polygon boundary (up to half a pixel per side) is not
+//! reproduced, and broken lines are phased per lane section rather than per topology segment.
 
 mod config;
 mod coverage;

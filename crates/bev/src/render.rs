@@ -198,16 +198,17 @@ impl BevRenderer {
             let mut plane = masks
                 .as_deref_mut()
                 .map(|m| &mut m[layer.index() * n..(layer.index() + 1) * n]);
-            self.acc.drain(|k, a| {
-                if a >= 1.0 {
-                    (r[k], g[k], b[k]) = (col[0], col[1], col[2]);
-                } else {
-                    r[k] += (col[0] - r[k]) * a;
-                    g[k] += (col[1] - g[k]) * a;
-                    b[k] += (col[2] - b[k]) * a;
+            self.acc.drain(|k0, run| {
+                let m = run.len();
+                let (r, g, b) = (&mut r[k0..k0 + m], &mut g[k0..k0 + m], &mut b[k0..k0 + m]);
+                for i in 0..m {
+                    let a = run[i];
+                    r[i] += (col[0] - r[i]) * a;
+                    g[i] += (col[1] - g[i]) * a;
+                    b[i] += (col[2] - b[i]) * a;
                 }
                 if let Some(p) = plane.as_deref_mut() {
-                    p[k] = a;
+                    p[k0..k0 + m].copy_from_slice(run);
                 }
             });
         }

@@ -236,6 +236,52 @@ impl Scene {
         }
     }
 
+    /// The dashes of one broken-line chunk: 0.95 m on, 2.05 m off, starting at distances
+    /// `3k - phase` from the chunk start; each a 0.1 m wide quad on its chord (dashes are cut
+    /// at the chunk ends; the neighbouring chunk draws the rest).
+    fn dashes(&mut self, view: &View, line: &[[f32; 2]], phase: f32, ox: f32, oy: f32) {
+        const DASH: f32 = 0.95;
+        const PERIOD: f32 = 3.0;
+        const HALF: f32 = 0.05;
+        let mut seg = 0usize;
+        let mut seg_start = 0.0f32;
+        let point = |seg: usize, seg_start: f32, d: f32| {
+            let (a, b) = (line[seg], line[seg + 1]);
+            let len = (b[0] - a[0]).hypot(b[1] - a[1]).max(1e-6);
+            let t = ((d - seg_start) / len).clamp(0.0, 1.0);
+            [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t]
+        };
+        let total: f32 = line.windows(2).map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1])).sum();
+        let mut d0 = -phase;
+        while d0 < total {
+            let (s0, s1) = (d0.max(0.0), (d0 + DASH).min(total));
+            d0 += PERIOD;
+            if s1 <= s0 {
+                continue;
+            }
+            // Advance to the segment holding s0, then find the one holding s1.
+            while seg + 2 < line.len() && seg_start + (line[seg + 1][0] - line[seg][0]).hypot(line[seg + 1][1] - line[seg][1]) < s0 {
+                seg_start += (line[seg + 1][0] - line[seg][0]).hypot(line[seg + 1][1] - line[seg][1]);
+                seg += 1;
+            }
+            let p0 = point(seg, seg_start, s0);
+            let (mut seg1, mut start1) = (seg, seg_start);
+            while seg1 + 2 < line.len() && start1 + (line[seg1 + 1][0] - line[seg1][0]).hypot(line[seg1 + 1][1] - line[seg1][1]) < s1 {
+                start1 += (line[seg1 + 1][0] - line[seg1][0]).hypot(line[seg1 + 1][1] - line[seg1][1]);
+                seg1 += 1;
+            }
+            let p1 = point(seg1, start1, s1);
+            let (dx, dy) = (p1[0] - p0[0], p1[1] - p0[1]);
+            let len = dx.hypot(dy).max(1e-6);
+            let (nx, ny) = (-dy / len * HALF, dx / len * HALF);
+            let start = self.pts.len();
+            for q in [[p0[0] + nx, p0[1] + ny], [p1[0] + nx, p1[1] + ny], [p1[0] - nx, p1[1] - ny], [p0[0] - nx, p0[1] - ny]] {
+                self.pts.push(view.rel(q[0] - ox, q[1] - oy));
+            }
+            self.finish(view, Layer::Lanes, false, start);
+        }
+    }
+
     /// Builds every layer of `snap` for `view`.
     pub fn build(&mut self, statics: &StaticLayers, snap: &WorldSnapshot, view: &View, rules: &Rules) {
         self.clear();
@@ -259,6 +305,9 @@ impl Scene {
         self.route(view, snap);
         for p in marks {
             static_poly(self, Layer::Lanes, statics.poly(p));
+        }
+        for (line, phase) in statics.dashed_in(lo, hi) {
+            self.dashes(view, line, phase, ox, oy);
         }
 
         // 3 vehicles, 4 emergency, 5 bikes.

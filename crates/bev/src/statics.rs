@@ -23,8 +23,8 @@ const ROAD_OUTLINE_M: f64 = 0.25;
 const MARK_HALF_M: f64 = 0.05;
 /// Second line of double markings, further out.
 const DOUBLE_GAP_M: f64 = 0.5;
-/// Broken lines: 20 points of 0.05 m drawn, 40 skipped.
-const DASH_M: f64 = 0.95;
+/// Broken lines repeat every 3 m (20 points of 0.05 m drawn, 40 skipped); the dashes
+/// themselves are cut per frame (`scene.rs`).
 const DASH_PERIOD_M: f64 = 3.0;
 /// Vertices closer than this to the chord of their neighbours are dropped (0.2 px).
 const SIMPLIFY_TOL_M: f64 = 0.02;
@@ -49,8 +49,13 @@ pub struct StaticLayers {
     pub(crate) points: Vec<[f32; 2]>,
     pub(crate) road: Vec<PolyRef>,
     pub(crate) marks: Vec<PolyRef>,
+    /// Broken lines: centre polylines (chunks of <= 20 m) and the distance from the start
+    /// of each chunk to the previous dash start (mod 3 m).
+    pub(crate) dashed: Vec<PolyRef>,
+    pub(crate) dash_phase: Vec<f32>,
     road_index: RTree<Entry>,
     mark_index: RTree<Entry>,
+    dash_index: RTree<Entry>,
 }
 
 /// One lane sample: centre, right vector, width.
@@ -119,28 +124,30 @@ struct Builder {
 }
 
 impl Builder {
-    /// Adds the strip between offsets `lo` and `hi` (along the right vector) over `samples`
-    /// as one polygon; returns it.
-    fn strip(&mut self, samples: &[Sample], lo: impl Fn(&Sample) -> f64, hi: impl Fn(&Sample) -> f64) -> PolyRef {
+    /// The polygon between two sample runs: `a` offset by `fa`, then `b` offset by `fb`
+    /// reversed.
+    fn strip2(&mut self, a: &[Sample], b: &[Sample], fa: impl Fn(&Sample) -> f64, fb: impl Fn(&Sample) -> f64) -> PolyRef {
         self.scratch_a.clear();
         self.scratch_b.clear();
-        for s in samples {
-            self.scratch_a.push(s.at(lo(s)));
-            self.scratch_b.push(s.at(hi(s)));
-        }
+        self.scratch_a.extend(a.iter().map(|s| s.at(fa(s))));
+        self.scratch_b.extend(b.iter().map(|s| s.at(fb(s))));
         let start = self.points.len() as u32;
         self.simp.clear();
         simplify(&self.scratch_a, SIMPLIFY_TOL_M, &mut self.simp);
-        self.points
-            .extend(self.simp.iter().map(|p| [p[0] as f32, p[1] as f32]));
+        self.points.extend(self.simp.iter().map(|p| [p[0] as f32, p[1] as f32]));
         self.simp.clear();
         simplify(&self.scratch_b, SIMPLIFY_TOL_M, &mut self.simp);
-        self.points
-            .extend(self.simp.iter().rev().map(|p| [p[0] as f32, p[1] as f32]));
+        self.points.extend(self.simp.iter().rev().map(|p| [p[0] as f32, p[1] as f32]));
         PolyRef {
             start,
             len: self.points.len() as u32 - start,
         }
+    }
+
+    /// Adds the strip between offsets `lo` and `hi` (along the right vector) over `samples`
+    /// as one polygon; returns it.
+    fn strip(&mut self, samples: &[Sample], lo: impl Fn(&Sample) -> f64, hi: impl Fn(&Sample) -> f64) -> PolyRef {
+        self.strip2(samples, samples, lo, hi)
     }
 }
 
@@ -155,6 +162,61 @@ fn sample(map: &Map, lane: u32, s: f64) -> Sample {
         w: wp.lane_width,
         left: wp.left_marking,
         right: wp.right_marking,
+    }
+}
+
+/// Road polygons: per lane section, one strip per run of adjacent driving lanes (the union
+/// of the original's per-lane polygons with their 5 px outline), in chunks of 20 m.
+fn road_polygons(map: &Map, b: &mut Builder, road: &mut Vec<PolyRef>) {
+    let lanes = map.lanes();
+    let mut g = 0;
+    let mut lo_samples: Vec<Sample> = Vec::new();
+    let mut hi_samples: Vec<Sample> = Vec::new();
+    while g < lanes.len() {
+        // Lanes of one section are contiguous in the flat table, ids ascending.
+        let key = (lanes[g].road_index, lanes[g].section_index);
+        let mut e = g;
+        while e < lanes.len() && (lanes[e].road_index, lanes[e].section_index) == key {
+            e += 1;
+        }
+        let mut a = g;
+        while a < e {
+            if lanes[a].lane_type != LaneType::DRIVING {
+                a += 1;
+                continue;
+            }
+            // Extend over neighbouring driving lanes (ids adjacent; -1 and 1 meet at 0).
+            let mut z = a;
+            while z + 1 < e && lanes[z + 1].lane_type == LaneType::DRIVING && {
+                let (i0, i1) = (lanes[z].lane_id, lanes[z + 1].lane_id);
+                i1 == i0 + 1 || (i0 == -1 && i1 == 1)
+            } {
+                z += 1;
+            }
+            let (lo, hi) = (&lanes[a], &lanes[z]);
+            let (s0, s1) = (lo.s0, lo.s1);
+            if s1.partial_cmp(&s0) == Some(std::cmp::Ordering::Greater) {
+                let n = (((s1 - s0) / STEP_M).ceil() as usize).max(1);
+                let at = |k: usize, i: usize| sample(map, k as u32, s0 + (s1 - s0) * i as f64 / n as f64);
+                lo_samples.clear();
+                hi_samples.clear();
+                lo_samples.extend((0..=n).map(|i| at(a, i)));
+                hi_samples.extend((0..=n).map(|i| at(z, i)));
+                // The border away from the run, along each lane's right vector: towards
+                // lower ids is the right side for negative ids, the left side otherwise.
+                let s_lo = if lo.lane_id < 0 { 1.0 } else { -1.0 };
+                let s_hi = if hi.lane_id > 0 { 1.0 } else { -1.0 };
+                let pad = |s: &Sample| 0.5 * s.w + ROAD_OUTLINE_M;
+                let mut i = 0;
+                while i < n {
+                    let j = (i + CHUNK).min(n);
+                    road.push(b.strip2(&lo_samples[i..=j], &hi_samples[i..=j], |s| s_lo * pad(s), |s| s_hi * pad(s)));
+                    i = j;
+                }
+            }
+            a = z + 1;
+        }
+        g = e;
     }
 }
 
@@ -201,7 +263,10 @@ impl StaticLayers {
         };
         let mut road = Vec::new();
         let mut marks = Vec::new();
+        let mut dashed = Vec::new();
+        let mut dash_phase = Vec::new();
         let mut samples: Vec<Sample> = Vec::new();
+        road_polygons(map, &mut b, &mut road);
         for (k, li) in map.lanes().iter().enumerate() {
             if li.lane_type != LaneType::DRIVING || li.s1.partial_cmp(&li.s0) != Some(std::cmp::Ordering::Greater) {
                 continue;
@@ -219,14 +284,6 @@ impl StaticLayers {
             let n = ((len / STEP_M).ceil() as usize).max(1);
             samples.clear();
             samples.extend((0..=n).map(|i| sample(map, k, s_of(len * i as f64 / n as f64))));
-            // Road: overlapping chunks (one step) so coverage rendering has no seams.
-            let mut i = 0;
-            while i < n {
-                let j = (i + CHUNK).min(n);
-                let pad = |s: &Sample| 0.5 * s.w + ROAD_OUTLINE_M;
-                road.push(b.strip(&samples[i..=j], |s| -pad(s), pad));
-                i = if j < n { j - 1 } else { j };
-            }
             if li.junction_id >= 0 {
                 continue; // render_lanes_on_junctions = False
             }
@@ -244,17 +301,29 @@ impl StaticLayers {
                         let lo = move |s: &Sample| centre(s) - MARK_HALF_M;
                         let hi = move |s: &Sample| centre(s) + MARK_HALF_M;
                         if broken {
-                            let d_a = len * a as f64 / n as f64;
-                            let d_e = len * e as f64 / n as f64;
-                            let mut d = d_a;
-                            while d < d_e {
-                                let d1 = (d + DASH_M).min(d_e);
-                                // A 0.95 m dash is a quad: on a 10 m radius its chord
-                                // is within 1.2 cm (0.1 px) of the arc.
-                                let dash = [sample(map, k, s_of(d)), sample(map, k, s_of(d1))];
-                                marks.push(b.strip(&dash, lo, hi));
-                                d += DASH_PERIOD_M;
+                            // Stored as the line's centre polyline in chunks with their dash
+                            // phase; the dashes are cut per frame for the lines in view (a
+                            // 10 km town has ~1M dashes: 4 vertices each would dominate).
+                            b.scratch_a.clear();
+                            b.scratch_a.extend(samples[a..=e].iter().map(|s| s.at(centre(s))));
+                            let line = std::mem::take(&mut b.scratch_a);
+                            let mut dist = 0.0f64;
+                            let mut i = 0;
+                            let last = line.len() - 1;
+                            while i < last {
+                                let j = (i + CHUNK).min(last);
+                                let start = b.points.len() as u32;
+                                b.simp.clear();
+                                simplify(&line[i..=j], SIMPLIFY_TOL_M, &mut b.simp);
+                                b.points.extend(b.simp.iter().map(|p| [p[0] as f32, p[1] as f32]));
+                                dashed.push(PolyRef { start, len: b.points.len() as u32 - start });
+                                dash_phase.push(dist.rem_euclid(DASH_PERIOD_M) as f32);
+                                for w in line[i..=j].windows(2) {
+                                    dist += (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
+                                }
+                                i = j;
                             }
+                            b.scratch_a = line;
                         } else {
                             let mut i = a;
                             while i < e {
@@ -270,15 +339,21 @@ impl StaticLayers {
         }
         let road_index = index(&b.points, &road);
         let mark_index = index(&b.points, &marks);
+        let dash_index = index(&b.points, &dashed);
         b.points.shrink_to_fit();
         road.shrink_to_fit();
         marks.shrink_to_fit();
+        dashed.shrink_to_fit();
+        dash_phase.shrink_to_fit();
         StaticLayers {
             points: b.points,
             road,
             marks,
+            dashed,
+            dash_phase,
             road_index,
             mark_index,
+            dash_index,
         }
     }
 
@@ -298,19 +373,28 @@ impl StaticLayers {
         (road, marks)
     }
 
+    /// Broken-line chunks (centre polyline, dash phase) whose boxes meet `lo..hi`.
+    pub(crate) fn dashed_in<'a>(&'a self, lo: [f64; 2], hi: [f64; 2]) -> impl Iterator<Item = (&'a [[f32; 2]], f32)> + 'a {
+        let env = AABB::from_corners([lo[0] as f32, lo[1] as f32], [hi[0] as f32, hi[1] as f32]);
+        self.dash_index
+            .locate_in_envelope_intersecting(env)
+            .flat_map(move |e| e.data.0..e.data.0 + e.data.1)
+            .map(move |i| (self.poly(self.dashed[i as usize]), self.dash_phase[i as usize]))
+    }
+
     pub(crate) fn poly(&self, p: PolyRef) -> &[[f32; 2]] {
         &self.points[p.start as usize..(p.start + p.len) as usize]
     }
 
-    /// Number of (road, marking) polygons and vertices.
+    /// Number of road polygons, marking polygons + broken-line chunks, and vertices.
     pub fn counts(&self) -> (usize, usize, usize) {
-        (self.road.len(), self.marks.len(), self.points.len())
+        (self.road.len(), self.marks.len() + self.dashed.len(), self.points.len())
     }
 
     /// Approximate heap bytes held (vertices, polygon tables, index entries).
     pub fn heap_bytes(&self) -> usize {
-        let polys = self.road.capacity() + self.marks.capacity();
-        let entries = self.road_index.size() + self.mark_index.size();
+        let polys = self.road.capacity() + self.marks.capacity() + self.dashed.capacity() * 3 / 2;
+        let entries = self.road_index.size() + self.mark_index.size() + self.dash_index.size();
         // Index nodes: about one per entry's worth of child pointers again.
         self.points.capacity() * 8 + polys * 8 + entries * (std::mem::size_of::<Entry>() + 16)
     }
