@@ -167,3 +167,39 @@ fn log_json_controls_are_aligned_by_ego_pose() {
     // Frames the records do not cover get the zero control.
     assert_eq!(got[0].control.steer, 0.0);
 }
+
+/// Velocities derived from the resampled poses agree with the ones CARLA recorded.
+#[test]
+fn derived_velocities_match_the_recorded_ones() {
+    let name = "DistanceBetweenVehicles_0.9.13.log";
+    let (_, recorded, _) = import(name);
+    let opts = ImportOptions {
+        use_recorded_velocities: false,
+        ..ImportOptions::default()
+    };
+    let imp = CarlaImport::prepare(format!("{DATA}/carla_logs/{name}"), town01(), opts).unwrap();
+    let mut derived = Vec::new();
+    let report = imp
+        .run(|f| {
+            derived.push(f);
+            Ok(())
+        })
+        .unwrap();
+    assert!(
+        report.derived_velocities as usize >= derived.len(),
+        "{report:?}"
+    );
+    let (mut sum, mut worst, mut moving) = (0.0, 0.0f64, 0);
+    for (a, b) in recorded.iter().zip(&derived) {
+        let (va, vb) = (a.snapshot.ego.velocity, b.snapshot.ego.velocity);
+        let d = (va.x - vb.x).hypot(va.y - vb.y);
+        sum += d;
+        worst = worst.max(d);
+        moving += (va.norm_2d() > 1.0) as usize;
+    }
+    let mean = sum / recorded.len() as f64;
+    eprintln!("hero velocity, derived vs recorded: mean {mean:.3} m/s, worst {worst:.3} m/s");
+    assert!(moving > 100);
+    assert!(mean < 0.1, "mean {mean}");
+    assert!(worst < 0.6, "worst {worst}");
+}

@@ -77,8 +77,13 @@ fn light_state(c: LightColor) -> TrafficLightState {
     }
 }
 
-/// What to keep of the world after one recorder frame.
-pub fn key_frame(world: &WorldState, keep_static_props: bool) -> KeyFrame {
+/// What to keep of the world after one recorder frame. `use_recorded_velocities = false`
+/// drops the file's velocities so they are derived from poses (as for files without them).
+pub fn key_frame(
+    world: &WorldState,
+    keep_static_props: bool,
+    use_recorded_velocities: bool,
+) -> KeyFrame {
     let mut kf = KeyFrame {
         time_s: world.elapsed_s,
         carla_frame: world.frame_id,
@@ -125,7 +130,7 @@ pub fn key_frame(world: &WorldState, keep_static_props: bool) -> KeyFrame {
             pitch_deg: a.rotation.pitch_deg as f64,
             roll_deg: a.rotation.roll_deg as f64,
             extent,
-            velocity: a.velocity_mps.map(v3),
+            velocity: a.velocity_mps.map(v3).filter(|_| use_recorded_velocities),
         };
         if is_hero {
             kf.control = a.control.map(|c| KeyControl {

@@ -37,6 +37,9 @@ pub struct ImportOptions {
     pub log_json: Option<PathBuf>,
     /// Written to the header's `agent`.
     pub agent: String,
+    /// Use the velocities the recording has (CARLA's additional data); `false` derives every
+    /// velocity from the poses, as for recordings without them.
+    pub use_recorded_velocities: bool,
 }
 
 impl Default for ImportOptions {
@@ -47,6 +50,7 @@ impl Default for ImportOptions {
             light_radius_m: 80.0,
             log_json: None,
             agent: String::new(),
+            use_recorded_velocities: true,
         }
     }
 }
@@ -288,7 +292,11 @@ impl<'m> CarlaImport<'m> {
         let dt_out = 1.0 / self.opts.fps;
         while next_k < self.report.frames && reader.read_frame(&mut frame).map_err(&err)? {
             world.apply(&frame);
-            let cur = key_frame(&world, self.opts.keep_static_props);
+            let cur = key_frame(
+                &world,
+                self.opts.keep_static_props,
+                self.opts.use_recorded_velocities,
+            );
             if cur.hero.is_none() {
                 continue;
             }
