@@ -49,7 +49,10 @@ fn queries(map: &Map, n: usize) -> Vec<Location> {
 }
 
 fn main() {
-    let files: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with("--")).collect();
+    let files: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| !a.starts_with("--"))
+        .collect();
     if files.is_empty() {
         eprintln!("usage: cargo bench -p priboot-map --bench map -- MAP.xodr...");
         return;

@@ -6,13 +6,21 @@ fn main() {
     let a: Vec<String> = std::env::args().skip(1).collect();
     let map = Map::from_file(&a[0]).unwrap();
     if a[1] == "chord" {
-        let (road, lane, off): (u32, i32, f64) = (a[2].parse().unwrap(), a[3].parse().unwrap(), a[4].parse().unwrap());
+        let (road, lane, off): (u32, i32, f64) = (
+            a[2].parse().unwrap(),
+            a[3].parse().unwrap(),
+            a[4].parse().unwrap(),
+        );
         let mut s = 0.0;
         let mut out = String::new();
         while let Some(w) = map.waypoint_xodr(road, lane, s) {
             let t = w.transform;
             let yaw = t.rotation.yaw.to_radians();
-            let q = Location::new(t.location.x - off * yaw.sin(), t.location.y + off * yaw.cos(), t.location.z);
+            let q = Location::new(
+                t.location.x - off * yaw.sin(),
+                t.location.y + off * yaw.cos(),
+                t.location.z,
+            );
             if let Some(g) = map.get_waypoint(q, true, LaneType::DRIVING) {
                 if g.road_id == road && g.lane_id == lane {
                     out += &format!("{:.2}:{:.4} ", w.s, g.s);
@@ -26,13 +34,34 @@ fn main() {
         return;
     }
     if a[1].contains('.') {
-        let q = Location::new(a[1].parse().unwrap(), a[2].parse().unwrap(), a[3].parse().unwrap());
-        for (n, lt) in [("drv", LaneType::DRIVING), ("side", LaneType::SIDEWALK), ("park", LaneType::PARKING)] {
+        let q = Location::new(
+            a[1].parse().unwrap(),
+            a[2].parse().unwrap(),
+            a[3].parse().unwrap(),
+        );
+        for (n, lt) in [
+            ("drv", LaneType::DRIVING),
+            ("side", LaneType::SIDEWALK),
+            ("park", LaneType::PARKING),
+        ] {
             let w = map.get_waypoint(q, true, lt);
-            println!("{n}: {:?}", w.map(|w| (w.road_id, w.lane_id, w.s, w.transform.location, q.distance(&w.transform.location))));
+            println!(
+                "{n}: {:?}",
+                w.map(|w| (
+                    w.road_id,
+                    w.lane_id,
+                    w.s,
+                    w.transform.location,
+                    q.distance(&w.transform.location)
+                ))
+            );
         }
     } else {
-        let w = map.waypoint_xodr(a[1].parse().unwrap(), a[2].parse().unwrap(), a[3].parse().unwrap());
+        let w = map.waypoint_xodr(
+            a[1].parse().unwrap(),
+            a[2].parse().unwrap(),
+            a[3].parse().unwrap(),
+        );
         println!("{w:?}");
     }
 }

@@ -16,9 +16,19 @@ fn best<T>(n: usize, mut f: impl FnMut() -> T) -> (Duration, T) {
 fn main() {
     let path = std::env::args().nth(1).expect("map file");
     let text = std::fs::read_to_string(&path).unwrap();
-    let (tx, _) = best(7, || roxmltree::Document::parse(&text).unwrap().root().children().count());
+    let (tx, _) = best(7, || {
+        roxmltree::Document::parse(&text)
+            .unwrap()
+            .root()
+            .children()
+            .count()
+    });
     let (tb, map) = best(7, || priboot_map::Map::from_xodr_str("m", &text).unwrap());
-    println!("xml only {tx:?}; build {tb:?} ({} lanes, {} chords)", map.lanes().len(), map.index_segments());
+    println!(
+        "xml only {tx:?}; build {tb:?} ({} lanes, {} chords)",
+        map.lanes().len(),
+        map.index_segments()
+    );
     let (tg, w) = best(7, || map.generate_waypoints(2.0));
     println!("generate_waypoints(2) {tg:?} ({})", w.len());
 }

@@ -20,7 +20,12 @@ pub(crate) fn build_map(name: String, file: &str, odr: OpenDrive) -> Result<Map,
     let mut road_by_id: HashMap<u32, u32> = HashMap::with_capacity(odr.roads.len());
     for (i, r) in odr.roads.iter().enumerate() {
         if road_by_id.insert(r.id, i as u32).is_some() {
-            return Err(link_err(file, r.line, "road", format!("duplicate road id {}", r.id)));
+            return Err(link_err(
+                file,
+                r.line,
+                "road",
+                format!("duplicate road id {}", r.id),
+            ));
         }
     }
     // Flat lane table, per section in id order, centre lane left out.
@@ -62,13 +67,19 @@ pub(crate) fn build_map(name: String, file: &str, odr: OpenDrive) -> Result<Map,
     for (i, j) in odr.junctions.iter().enumerate() {
         junction_by_id.insert(j.id as i64, i);
         for c in &j.connections {
-            for (rid, what) in [(c.incoming_road, "incomingRoad"), (c.connecting_road, "connectingRoad")] {
+            for (rid, what) in [
+                (c.incoming_road, "incomingRoad"),
+                (c.connecting_road, "connectingRoad"),
+            ] {
                 if !road_by_id.contains_key(&rid) {
                     return Err(link_err(
                         file,
                         c.line,
                         "connection",
-                        format!("{what} {rid} of junction {} is not a road in the file", j.id),
+                        format!(
+                            "{what} {rid} of junction {} is not a road in the file",
+                            j.id
+                        ),
                     ));
                 }
             }
@@ -101,11 +112,26 @@ pub(crate) fn build_map(name: String, file: &str, odr: OpenDrive) -> Result<Map,
                             }
                         }
                     } else {
-                        let link = if forward { &r.successor } else { &r.predecessor };
+                        let link = if forward {
+                            &r.successor
+                        } else {
+                            &r.predecessor
+                        };
                         if let Some(link) = link {
                             road_end_links(
-                                file, &odr, &road_by_id, &junction_by_id, &section_first_lane,
-                                &lanes, r, l.id, l.line, ids, link, &mut out, &mut warnings,
+                                file,
+                                &odr,
+                                &road_by_id,
+                                &junction_by_id,
+                                &section_first_lane,
+                                &lanes,
+                                r,
+                                l.id,
+                                l.line,
+                                ids,
+                                link,
+                                &mut out,
+                                &mut warnings,
                             )?;
                         }
                     }
@@ -183,7 +209,10 @@ fn road_end_links(
                     file,
                     link.line,
                     "link",
-                    format!("road {} links to road {}, which is not in the file", r.id, link.element_id),
+                    format!(
+                        "road {} links to road {}, which is not in the file",
+                        r.id, link.element_id
+                    ),
                 ));
             };
             let cp = link.contact_point.unwrap_or(ContactPoint::Start);
@@ -204,10 +233,17 @@ fn road_end_links(
                     file,
                     link.line,
                     "link",
-                    format!("road {} links to junction {}, which is not in the file", r.id, link.element_id),
+                    format!(
+                        "road {} links to junction {}, which is not in the file",
+                        r.id, link.element_id
+                    ),
                 ));
             };
-            for c in odr.junctions[ji].connections.iter().filter(|c| c.incoming_road == r.id) {
+            for c in odr.junctions[ji]
+                .connections
+                .iter()
+                .filter(|c| c.incoming_road == r.id)
+            {
                 let ti = road_by_id[&c.connecting_road] as usize;
                 let sj = section_of(ti, c.contact_point);
                 for &(from, to) in &c.lane_links {

@@ -65,7 +65,11 @@ impl Segment {
     /// Squared 3-D distance from p to the chord.
     #[allow(dead_code)]
     fn dist2(&self, p: &[f64; 3]) -> f64 {
-        let d = [self.b[0] - self.a[0], self.b[1] - self.a[1], self.b[2] - self.a[2]];
+        let d = [
+            self.b[0] - self.a[0],
+            self.b[1] - self.a[1],
+            self.b[2] - self.a[2],
+        ];
         let w = [p[0] - self.a[0], p[1] - self.a[1], p[2] - self.a[2]];
         let l2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
         let t = if l2 > 0.0 {
@@ -88,7 +92,6 @@ impl Segment {
         t.clamp(0.0, 1.0) * l2.sqrt()
     }
 }
-
 
 /// One R-tree per lane type present (a type filter then costs one tree walk, not a scan).
 #[derive(Debug, Default)]
@@ -148,8 +151,14 @@ impl Grid {
         let cell = |v: f64, o: f64, n: i64| (((v - o) / CELL_M).floor() as i64).clamp(0, n - 1);
         let mut counts = vec![0u32; (nx * ny) as usize + 1];
         let span = |p: &Piece| {
-            let (cx0, cx1) = (cell(p.a[0].min(p.b[0]), x0, nx), cell(p.a[0].max(p.b[0]), x0, nx));
-            let (cy0, cy1) = (cell(p.a[1].min(p.b[1]), y0, ny), cell(p.a[1].max(p.b[1]), y0, ny));
+            let (cx0, cx1) = (
+                cell(p.a[0].min(p.b[0]), x0, nx),
+                cell(p.a[0].max(p.b[0]), x0, nx),
+            );
+            let (cy0, cy1) = (
+                cell(p.a[1].min(p.b[1]), y0, ny),
+                cell(p.a[1].max(p.b[1]), y0, ny),
+            );
             (cx0, cx1, cy0, cy1)
         };
         for p in &pieces {
@@ -175,7 +184,16 @@ impl Grid {
                 }
             }
         }
-        Grid { x0, y0, nx, ny, start: counts, items, pieces, types }
+        Grid {
+            x0,
+            y0,
+            nx,
+            ny,
+            start: counts,
+            items,
+            pieces,
+            types,
+        }
     }
 
     /// Nearest piece whose type bits meet `mask`, if certain within `MAX_RINGS` rings.
@@ -217,7 +235,8 @@ impl Grid {
             let by0 = self.y0 + (cy - r) as f64 * CELL_M;
             let by1 = self.y0 + (cy + r + 1) as f64 * CELL_M;
             let lb = (q[0] - bx0).min(bx1 - q[0]).min(q[1] - by0).min(by1 - q[1]);
-            let covered = cx - r <= 0 && cy - r <= 0 && cx + r >= self.nx - 1 && cy + r >= self.ny - 1;
+            let covered =
+                cx - r <= 0 && cy - r <= 0 && cx + r >= self.nx - 1 && cy + r >= self.ny - 1;
             if let Some((i, d)) = best {
                 if covered || (lb > 0.0 && d <= lb * lb) {
                     return Some(Some(&self.pieces[i as usize]));
@@ -259,7 +278,9 @@ impl SpatialIndex {
         for (ci, s) in segs.iter().enumerate() {
             let lt = map.lanes[s.lane as usize].lane_type;
             present |= lt.0;
-            let len = ((s.b[0] - s.a[0]).powi(2) + (s.b[1] - s.a[1]).powi(2) + (s.b[2] - s.a[2]).powi(2)).sqrt();
+            let len =
+                ((s.b[0] - s.a[0]).powi(2) + (s.b[1] - s.a[1]).powi(2) + (s.b[2] - s.a[2]).powi(2))
+                    .sqrt();
             let n = ((len / PIECE_M).ceil() as usize).max(1);
             let lerp = |f: f64| {
                 if f >= 1.0 {
@@ -313,7 +334,10 @@ impl SpatialIndex {
                 }
             }
             Trees {
-                by_type: by_type.into_iter().map(|(t, v)| (t, RTree::bulk_load(v))).collect(),
+                by_type: by_type
+                    .into_iter()
+                    .map(|(t, v)| (t, RTree::bulk_load(v)))
+                    .collect(),
                 all: RTree::bulk_load(self.grid.pieces.clone()),
             }
         })
@@ -337,7 +361,10 @@ impl SpatialIndex {
         }
         let trees = self.trees();
         if mask.0 & self.present == self.present {
-            return trees.all.nearest_neighbor(q).map(|pc| &self.chords[pc.chord as usize]);
+            return trees
+                .all
+                .nearest_neighbor(q)
+                .map(|pc| &self.chords[pc.chord as usize]);
         }
         let mut best: Option<(&Piece, f64)> = None;
         for (t, tree) in &trees.by_type {
@@ -392,9 +419,19 @@ fn section_segments(map: &Map, ri: usize, si: usize, out: &mut Vec<Segment>) {
         let Some(&k0) = side.first() else { continue };
         let l0 = &map.lanes[k0 as usize];
         let (s0, s1) = (l0.s0, l0.s1);
-        let start = if right { s0 + 10.0 * EPSILON } else { s1 - 10.0 * EPSILON };
+        let start = if right {
+            s0 + 10.0 * EPSILON
+        } else {
+            s1 - 10.0 * EPSILON
+        };
         let remaining = |s: f64| if right { s1 - s } else { s - s0 };
-        let advance = |s: f64, d: f64| if right { s + d - EPSILON } else { s - d + EPSILON };
+        let advance = |s: f64, d: f64| {
+            if right {
+                s + d - EPSILON
+            } else {
+                s - d + EPSILON
+            }
+        };
         if map.lane_is_straight(l0) {
             let d = remaining(start) - MICRO;
             if d < MICRO {
@@ -464,8 +501,9 @@ fn section_segments(map: &Map, ri: usize, si: usize, out: &mut Vec<Segment>) {
         };
         let p0 = eval(start, &mut ts, &mut heads);
         // Per lane: chord start (s, point, heading, slope).
-        let mut cur: Vec<(f64, [f64; 3], f64, f64)> =
-            (0..n).map(|i| (start, point(&p0, ts[i]), heads[i], p0.slope)).collect();
+        let mut cur: Vec<(f64, [f64; 3], f64, f64)> = (0..n)
+            .map(|i| (start, point(&p0, ts[i]), heads[i], p0.slope))
+            .collect();
         let mut next_s = start;
         loop {
             let d = MIN_DELTA_S.min(remaining(next_s) - MICRO);
@@ -516,9 +554,16 @@ mod tests {
         ))
         .unwrap();
         let idx = &m.index;
-        assert!(idx.chords.iter().all(|c| c.a.iter().chain(c.b.iter()).all(|v| v.is_finite())));
+        assert!(idx
+            .chords
+            .iter()
+            .all(|c| c.a.iter().chain(c.b.iter()).all(|v| v.is_finite())));
         for i in 0..400 {
-            let q = [-20.0 + (i % 20) as f64 * 22.0, -20.0 + (i / 20) as f64 * 18.0, 0.0];
+            let q = [
+                -20.0 + (i % 20) as f64 * 22.0,
+                -20.0 + (i / 20) as f64 * 18.0,
+                0.0,
+            ];
             for mask in [LaneType::DRIVING, LaneType::SIDEWALK, LaneType::ANY] {
                 let tree = idx
                     .trees()
@@ -529,7 +574,10 @@ mod tests {
                     .fold(f64::MAX, f64::min);
                 if let Some(Some(p)) = idx.grid.nearest(&q, mask.0) {
                     let d = dist2(&p.a, &p.b, &q);
-                    assert!((d - tree).abs() < 1e-9, "{q:?} {mask:?}: grid {d} tree {tree}");
+                    assert!(
+                        (d - tree).abs() < 1e-9,
+                        "{q:?} {mask:?}: grid {d} tree {tree}"
+                    );
                 }
                 let loc = Location::new(q[0], q[1], q[2]);
                 assert!(idx.nearest(&loc, mask).is_some());

@@ -378,11 +378,7 @@ fn parse_road(cx: &Ctx, r: Node) -> Result<Road, MapError> {
     }
     sort_by_s(&mut road.sections, |s| s.s);
     for i in 0..road.sections.len() {
-        road.sections[i].s_end = road
-            .sections
-            .get(i + 1)
-            .map(|n| n.s)
-            .unwrap_or(road.length);
+        road.sections[i].s_end = road.sections.get(i + 1).map(|n| n.s).unwrap_or(road.length);
     }
     if let Some(sig) = child(r, "signals") {
         for s in children(sig, "signal") {

@@ -134,7 +134,11 @@ impl Map {
         let (x, y) = (p.x - t * sh, p.y + t * ch);
         let (sy, cy) = (p.hdg + dt + p.d_offset).sin_cos();
         // libcarla's pitch is the slope taken as an angle in radians.
-        let (sp, cp) = if p.slope == 0.0 { (0.0, 1.0) } else { p.slope.sin_cos() };
+        let (sp, cp) = if p.slope == 0.0 {
+            (0.0, 1.0)
+        } else {
+            p.slope.sin_cos()
+        };
         (
             [x as f32 as f64, -y as f32 as f64, p.z as f32 as f64],
             [cp * cy, cp * sy, sp],
@@ -177,7 +181,8 @@ impl Map {
         let li = &self.lanes[lane_index as usize];
         let (transform, lane_width) = self.lane_transform(li, s);
         let (outer, inner) = self.road_marks_at(li, s);
-        let kind = |m: Option<&crate::model::RoadMark>| m.map(|m| m.kind).unwrap_or(LaneMarkingType::None);
+        let kind =
+            |m: Option<&crate::model::RoadMark>| m.map(|m| m.kind).unwrap_or(LaneMarkingType::None);
         let lane_change = lane_change_of(li.lane_id, outer, inner);
         Waypoint {
             road_id: li.road_id,
@@ -225,7 +230,13 @@ impl Map {
 
     /// The waypoint on (road, section index, lane) at road s, as a `carla.Waypoint` is
     /// identified; `None` when that lane does not exist. s is clamped into the section.
-    pub fn waypoint_at(&self, road_id: u32, section_id: u32, lane_id: i32, s: f64) -> Option<Waypoint> {
+    pub fn waypoint_at(
+        &self,
+        road_id: u32,
+        section_id: u32,
+        lane_id: i32,
+        s: f64,
+    ) -> Option<Waypoint> {
         let &ri = self.road_by_id.get(&road_id)?;
         let road = &self.odr.roads[ri as usize];
         if section_id as usize >= road.sections.len() {
@@ -277,7 +288,15 @@ impl Map {
             .collect()
     }
 
-    fn walk(&self, lane: u32, s: f64, distance: f64, forward: bool, out: &mut Vec<Waypoint>, depth: u32) {
+    fn walk(
+        &self,
+        lane: u32,
+        s: f64,
+        distance: f64,
+        forward: bool,
+        out: &mut Vec<Waypoint>,
+        depth: u32,
+    ) {
         let li = &self.lanes[lane as usize];
         let along = (li.lane_id <= 0) == forward;
         let remaining = if along { li.s1 - s } else { s - li.s0 };
@@ -338,7 +357,7 @@ impl Map {
     /// one waypoint per driving lane present at that s.
     pub fn generate_waypoints(&self, distance: f64) -> Vec<Waypoint> {
         let mut out = Vec::new();
-        if !(distance > 0.0) {
+        if distance.is_nan() || distance <= 0.0 {
             return out;
         }
         for (ri, road) in self.odr.roads.iter().enumerate() {
@@ -423,7 +442,10 @@ impl Map {
             return Some(lane.speeds[i].1);
         }
         let i = record_at(&road.types, wp.s, |t| t.s)?;
-        road.types[..=i].iter().rev().find_map(|t| t.speed_limit_mps)
+        road.types[..=i]
+            .iter()
+            .rev()
+            .find_map(|t| t.speed_limit_mps)
     }
 
     /// libcarla's straight-lane test: the section lies inside one `line` primitive and no
@@ -459,7 +481,11 @@ impl Map {
         // tree answers from either; so do we: the answer s may then differ by up to a chord.
         let delta = seg.along_2d(&location);
         let right = li.lane_id < 0;
-        let final_s = if right { seg.s_start + delta } else { seg.s_start - delta };
+        let final_s = if right {
+            seg.s_start + delta
+        } else {
+            seg.s_start - delta
+        };
         let s = if (right && final_s >= seg.s_end) || (!right && final_s <= seg.s_end) {
             seg.s_end
         } else if delta <= 0.0 {
@@ -513,7 +539,10 @@ impl Map {
             let (t, w, _) = self.lane_lateral(li, s);
             let sign = if li.lane_id < 0 { -1.0 } else { 1.0 };
             let (sh, ch) = p.hdg.sin_cos();
-            for (tt, v) in [(t - sign * 0.5 * w, &mut inner), (t + sign * 0.5 * w, &mut outer)] {
+            for (tt, v) in [
+                (t - sign * 0.5 * w, &mut inner),
+                (t + sign * 0.5 * w, &mut outer),
+            ] {
                 v.push(Location::new(p.x - tt * sh, -(p.y + tt * ch), p.z));
             }
         }

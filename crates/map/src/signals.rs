@@ -73,14 +73,15 @@ fn governed_lanes(
 ) -> Vec<i32> {
     let road = &map.odr.roads[road_index];
     let si = record_at(&road.sections, s, |x| x.s).unwrap_or(0);
-    let ids = road.sections[si].lanes.iter().map(|l| l.id).filter(|&id| id != 0);
+    let ids = road.sections[si]
+        .lanes
+        .iter()
+        .map(|l| l.id)
+        .filter(|&id| id != 0);
     let real: Vec<_> = validity.iter().filter(|v| **v != (0, 0)).collect();
     if !validity.is_empty() {
         return ids
-            .filter(|&id| {
-                real.iter()
-                    .any(|&&(a, b)| a.min(b) <= id && id <= a.max(b))
-            })
+            .filter(|&id| real.iter().any(|&&(a, b)| a.min(b) <= id && id <= a.max(b)))
             .collect();
     }
     ids.filter(|&id| match orientation {
@@ -119,7 +120,9 @@ pub(crate) fn collect(map: &Map) -> Vec<SignalInfo> {
         for sr in &r.signal_references {
             // A reference to a signal that is not in the file keeps kind Other.
             let target = by_id.get(sr.id.as_str()).map(|(s, _)| *s);
-            let kind = target.map(|s| SignalKind::from_type(&s.kind)).unwrap_or(SignalKind::Other);
+            let kind = target
+                .map(|s| SignalKind::from_type(&s.kind))
+                .unwrap_or(SignalKind::Other);
             out.push(SignalInfo {
                 id: sr.id.clone(),
                 kind,
@@ -169,11 +172,18 @@ impl Map {
             .iter()
             .filter(|s| {
                 s.road_id == wp.road_id
-                    && matches!(s.kind, SignalKind::TrafficLight | SignalKind::Stop | SignalKind::Yield)
+                    && matches!(
+                        s.kind,
+                        SignalKind::TrafficLight | SignalKind::Stop | SignalKind::Yield
+                    )
                     && s.lanes.contains(&wp.lane_id)
             })
             .map(|s| {
-                let ahead = if wp.lane_id < 0 { s.s - wp.s } else { wp.s - s.s };
+                let ahead = if wp.lane_id < 0 {
+                    s.s - wp.s
+                } else {
+                    wp.s - s.s
+                };
                 (s, ahead)
             })
             .collect();

@@ -44,7 +44,10 @@ pub struct Transform {
 impl Transform {
     /// Unit vector the transform faces, CARLA frame (UE4 convention, pitch up positive).
     pub fn forward(&self) -> Location {
-        let (p, y) = (self.rotation.pitch.to_radians(), self.rotation.yaw.to_radians());
+        let (p, y) = (
+            self.rotation.pitch.to_radians(),
+            self.rotation.yaw.to_radians(),
+        );
         Location::new(p.cos() * y.cos(), p.cos() * y.sin(), p.sin())
     }
 }

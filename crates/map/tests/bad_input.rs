@@ -57,14 +57,20 @@ fn missing_required_attribute() {
         }
         other => panic!("{other:?}"),
     }
-    assert!(msg.contains("bad.xodr:4: <road>: missing required attribute `length`"), "{msg}");
+    assert!(
+        msg.contains("bad.xodr:4: <road>: missing required attribute `length`"),
+        "{msg}"
+    );
 }
 
 #[test]
 fn bad_number() {
     let text = road_map("<line/>", "", r#"length="ten""#);
     let (_, msg) = err(&text);
-    assert!(msg.contains("bad.xodr:4: <road>") && msg.contains("not a number"), "{msg}");
+    assert!(
+        msg.contains("bad.xodr:4: <road>") && msg.contains("not a number"),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -77,7 +83,10 @@ fn unknown_geometry() {
 #[test]
 fn missing_arc_curvature() {
     let (_, msg) = err(&road_map("<arc/>", "", r#"length="10""#));
-    assert!(msg.contains("bad.xodr:8: <arc>: missing required attribute `curvature`"), "{msg}");
+    assert!(
+        msg.contains("bad.xodr:8: <arc>: missing required attribute `curvature`"),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -85,14 +94,20 @@ fn link_to_missing_road() {
     let link = r#"<successor elementType="road" elementId="99" contactPoint="start"/>"#;
     let (e, msg) = err(&road_map("<line/>", link, r#"length="10""#));
     assert!(matches!(e, MapError::Element { line: 5, .. }), "{msg}");
-    assert!(msg.contains("road 1 links to road 99, which is not in the file"), "{msg}");
+    assert!(
+        msg.contains("road 1 links to road 99, which is not in the file"),
+        "{msg}"
+    );
 }
 
 #[test]
 fn link_to_missing_junction() {
     let link = r#"<predecessor elementType="junction" elementId="7"/>"#;
     let (_, msg) = err(&road_map("<line/>", link, r#"length="10""#));
-    assert!(msg.contains("bad.xodr:5: <predecessor>") || msg.contains("bad.xodr:5: <link>"), "{msg}");
+    assert!(
+        msg.contains("bad.xodr:5: <predecessor>") || msg.contains("bad.xodr:5: <link>"),
+        "{msg}"
+    );
     assert!(msg.contains("junction 7"), "{msg}");
 }
 
@@ -113,7 +128,11 @@ fn lane_link_to_missing_lane_is_a_warning() {
 #[test]
 fn missing_file() {
     let e = Map::from_file("/nonexistent/town.xodr").unwrap_err();
-    assert!(e.to_string().starts_with("/nonexistent/town.xodr: cannot read"), "{e}");
+    assert!(
+        e.to_string()
+            .starts_with("/nonexistent/town.xodr: cannot read"),
+        "{e}"
+    );
 }
 
 #[test]

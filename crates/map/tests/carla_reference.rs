@@ -47,7 +47,8 @@ fn load(path: &Path) -> Arc<Map> {
         .entry(path.to_path_buf())
         .or_default()
         .clone();
-    cell.get_or_init(|| Arc::new(Map::from_file(path).unwrap())).clone()
+    cell.get_or_init(|| Arc::new(Map::from_file(path).unwrap()))
+        .clone()
 }
 
 /// One CSV row with its header's column index (cheap in debug builds).
@@ -69,18 +70,32 @@ struct Table {
 
 impl Table {
     fn rows(&self) -> impl Iterator<Item = Row<'_>> {
-        self.recs.iter().map(|rec| Row { rec, hdr: &self.hdr })
+        self.recs.iter().map(|rec| Row {
+            rec,
+            hdr: &self.hdr,
+        })
     }
 }
 
 fn read_csv(path: &PathBuf) -> Table {
     let mut rd = csv::Reader::from_path(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let hdr = rd.headers().unwrap().iter().enumerate().map(|(i, h)| (h.to_string(), i)).collect();
-    Table { hdr, recs: rd.records().map(|r| r.unwrap()).collect() }
+    let hdr = rd
+        .headers()
+        .unwrap()
+        .iter()
+        .enumerate()
+        .map(|(i, h)| (h.to_string(), i))
+        .collect();
+    Table {
+        hdr,
+        recs: rd.records().map(|r| r.unwrap()).collect(),
+    }
 }
 
 fn f(r: &Row, k: &str) -> f64 {
-    r.g(k).parse().unwrap_or_else(|_| panic!("{k}: {:?}", r.g(k)))
+    r.g(k)
+        .parse()
+        .unwrap_or_else(|_| panic!("{k}: {:?}", r.g(k)))
 }
 
 fn ang_diff(a: f64, b: f64) -> f64 {
@@ -137,7 +152,9 @@ fn lane_samples_match_carla() {
             }
             n += 1;
             let l = w.transform.location;
-            let d = (l.x - f(r, "x")).hypot(l.y - f(r, "y")).hypot(l.z - f(r, "z"));
+            let d = (l.x - f(r, "x"))
+                .hypot(l.y - f(r, "y"))
+                .hypot(l.z - f(r, "z"));
             pos.push(d);
             yaw.push(ang_diff(w.transform.rotation.yaw, f(r, "yaw")));
             pitch.push(ang_diff(w.transform.rotation.pitch, f(r, "pitch")));
@@ -147,7 +164,12 @@ fn lane_samples_match_carla() {
                 same[i] += s[i] as usize;
             }
             let sec_ok = w.section_id.to_string() == r.g("section_id");
-            if (d > 0.05 || ang_diff(w.transform.rotation.yaw, f(r, "yaw")) > 0.05 || !s.iter().all(|&b| b) || !sec_ok) && shown < 8 {
+            if (d > 0.05
+                || ang_diff(w.transform.rotation.yaw, f(r, "yaw")) > 0.05
+                || !s.iter().all(|&b| b)
+                || !sec_ok)
+                && shown < 8
+            {
                 shown += 1;
                 eprintln!(
                     "{town} mismatch q=({},{},{}) d={d:.4} ours yaw {:.4} lt {} chg {} lm {} rm {} sec {} | carla yaw {} {} {} {} {} sec {}",
@@ -165,11 +187,18 @@ fn lane_samples_match_carla() {
             "{town}: lane samples n={n} pos p99 {pp99:.4} m max {pmax:.4} m | yaw p99 {yp99:.4} max {ymax:.4} deg | pitch p99 {ptp99:.4} | width max {wmax:.5} m | same type {:.4} junction {:.4} markings {:.4} lane_change {:.4} | none mismatches {none_mismatch}",
             frac(0), frac(1), frac(2), frac(3)
         );
-        assert!(pp99 <= 0.01 && pmax <= 0.05, "{town}: position p99 {pp99} max {pmax}");
+        assert!(
+            pp99 <= 0.01 && pmax <= 0.05,
+            "{town}: position p99 {pp99} max {pmax}"
+        );
         assert!(yp99 <= 0.05, "{town}: yaw p99 {yp99}");
         assert!(wmax <= 0.001, "{town}: width max {wmax}");
         for k in 0..4 {
-            assert!(frac(k) >= 0.999, "{town}: attribute {k} same on {}", frac(k));
+            assert!(
+                frac(k) >= 0.999,
+                "{town}: attribute {k} same on {}",
+                frac(k)
+            );
         }
         assert_eq!(none_mismatch, 0, "{town}: existence differs");
     }
@@ -240,7 +269,10 @@ fn generate_waypoints_and_next_match_carla() {
         let next_rows = read_csv(&dir.join(format!("{town}_next_2m.csv")));
         let mut expected: HashMap<usize, Vec<String>> = HashMap::new();
         for r in next_rows.rows() {
-            expected.entry(r.g("src_idx").parse().unwrap()).or_default().push(key_row(&r, ""));
+            expected
+                .entry(r.g("src_idx").parse().unwrap())
+                .or_default()
+                .push(key_row(&r, ""));
         }
         let (mut same, mut worst_next) = (0usize, 0f64);
         let next_by_key: HashMap<String, Row> = next_rows
@@ -264,7 +296,9 @@ fn generate_waypoints_and_next_match_carla() {
             }
         }
         let frac = same as f64 / carla_wps.len() as f64;
-        println!("{town}: next(2) same set on {frac:.5} of sources, worst position {worst_next:.4} m");
+        println!(
+            "{town}: next(2) same set on {frac:.5} of sources, worst position {worst_next:.4} m"
+        );
         assert!(frac >= 0.999, "{town}: next sets same on {frac}");
         assert!(worst_next <= 0.02, "{town}: next position {worst_next}");
     }
@@ -329,7 +363,14 @@ fn get_waypoint_matches_carla() {
                         let d = dist_row(w, &r, p);
                         if d > 0.1 && shown < 3 && std::env::var("PRIBOOT_TEST_VERBOSE").is_ok() {
                             shown += 1;
-                            eprintln!("{town} {p}: q=({},{},{}) residual {d:.3}: ours {} carla {}", r.g("qx"), r.g("qy"), r.g("qz"), key_of(w), key_row(&r, p));
+                            eprintln!(
+                                "{town} {p}: q=({},{},{}) residual {d:.3}: ours {} carla {}",
+                                r.g("qx"),
+                                r.g("qy"),
+                                r.g("qz"),
+                                key_of(w),
+                                key_row(&r, p)
+                            );
                         }
                         resid.push(d);
                     }
@@ -337,9 +378,15 @@ fn get_waypoint_matches_carla() {
                     shown += 1;
                     eprintln!(
                         "{town} {p}: q=({},{},{}) ours {:?} carla {}",
-                        r.g("qx"), r.g("qy"), r.g("qz"),
+                        r.g("qx"),
+                        r.g("qy"),
+                        r.g("qz"),
                         got.map(|w| key_of(&w)),
-                        if want.is_empty() { "None".to_string() } else { key_row(&r, p) }
+                        if want.is_empty() {
+                            "None".to_string()
+                        } else {
+                            key_row(&r, p)
+                        }
                     );
                 }
             }
@@ -351,7 +398,11 @@ fn get_waypoint_matches_carla() {
             // The bar is on the driving and the any-lane answers; sidewalk and parking
             // answers far from any such lane can hinge on exact ties between coincident
             // lane ends (Town07 parking: two ends 1e-6 m apart), where CARLA picks either.
-            let bar = if p == "drv_" || p == "any_noproj_" { 0.99 } else { 0.9 };
+            let bar = if p == "drv_" || p == "any_noproj_" {
+                0.99
+            } else {
+                0.9
+            };
             assert!(frac >= bar, "{town} {p}: same on {frac}");
         }
     }

@@ -99,7 +99,11 @@ fn spiral_with_constant_curvature_is_an_arc() {
         25.0,
     );
     let a = k * 25.0;
-    close(g.eval(25.0), world(a.sin() / k, (1.0 - a.cos()) / k, a), 1e-9);
+    close(
+        g.eval(25.0),
+        world(a.sin() / k, (1.0 - a.cos()) / k, a),
+        1e-9,
+    );
 }
 
 /// Arc length of v = c u^2 from 0 to u.
@@ -142,7 +146,11 @@ fn poly3_offset_line() {
         len,
     );
     let th = 0.25f64.atan();
-    close(g.eval(8.0), world(8.0 * th.cos(), 1.5 + 8.0 * th.sin(), th), 1e-9);
+    close(
+        g.eval(8.0),
+        world(8.0 * th.cos(), 1.5 + 8.0 * th.sin(), th),
+        1e-9,
+    );
 }
 
 #[test]
@@ -198,19 +206,28 @@ fn waypoints_on_spiral_and_param_poly3_road() {
     let w = m.waypoint_xodr(3, -1, s).unwrap();
     let (x, y) = (u + 1.75 * h.sin(), v - 1.75 * h.cos());
     let l = w.transform.location;
-    assert!((l.x - x).abs() < 1e-6 && (l.y + y).abs() < 1e-6, "{l:?} vs ({x}, {})", -y);
+    assert!(
+        (l.x - x).abs() < 1e-6 && (l.y + y).abs() < 1e-6,
+        "{l:?} vs ({x}, {})",
+        -y
+    );
     assert!((w.transform.rotation.yaw + h.to_degrees()).abs() < 1e-6);
     // On the paramPoly3 (a line along x from the origin here): s = 30 + 5.
     let w = m.waypoint_xodr(3, -1, 35.0).unwrap();
     let l = w.transform.location;
-    assert!((l.x - 5.0).abs() < 1e-6 && (l.y - 1.75).abs() < 1e-6, "{l:?}");
+    assert!(
+        (l.x - 5.0).abs() < 1e-6 && (l.y - 1.75).abs() < 1e-6,
+        "{l:?}"
+    );
     // next() walks along the lane by s.
     let n = m.next(&m.waypoint_xodr(3, -1, 10.0).unwrap(), 5.0);
     assert_eq!(n.len(), 1);
     assert!((n[0].s - 15.0).abs() < 1e-9);
     // And the nearest-lane query finds the lane from 1 m off its centre.
     let q = priboot_map::Location::new(5.0, 1.75 + 1.0, 0.0);
-    let g = m.get_waypoint(q, true, priboot_map::LaneType::DRIVING).unwrap();
+    let g = m
+        .get_waypoint(q, true, priboot_map::LaneType::DRIVING)
+        .unwrap();
     assert_eq!((g.road_id, g.lane_id), (3, -1));
     assert!((g.s - 35.0).abs() < 0.05, "{}", g.s);
 }

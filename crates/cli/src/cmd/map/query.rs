@@ -89,7 +89,12 @@ pub fn info(a: InfoArgs) -> Result<()> {
         }
     }
     let b = map.bounds();
-    let count = |k: SignalKind| map.signals().iter().filter(|s| s.kind == k && !s.is_reference).count();
+    let count = |k: SignalKind| {
+        map.signals()
+            .iter()
+            .filter(|s| s.kind == k && !s.is_reference)
+            .count()
+    };
     let junction_roads = odr.roads.iter().filter(|r| r.junction >= 0).count();
     println!("map: {} ({})", map.name(), a.file.display());
     println!(
@@ -104,9 +109,15 @@ pub fn info(a: InfoArgs) -> Result<()> {
         map.lanes().len()
     );
     for (n, c, len) in &by_type {
-        println!("  {n:<14} {c:>5} lanes {:>9.3} km (reference s)", len / 1000.0);
+        println!(
+            "  {n:<14} {c:>5} lanes {:>9.3} km (reference s)",
+            len / 1000.0
+        );
     }
-    println!("driving lanes: {:.3} km along lane centres", driving_m / 1000.0);
+    println!(
+        "driving lanes: {:.3} km along lane centres",
+        driving_m / 1000.0
+    );
     println!("junctions: {}", odr.junctions.len());
     println!(
         "signals: {} ({} traffic lights, {} stop, {} yield, {} speed limits), {} signal references; objects: {}",
@@ -135,7 +146,7 @@ pub fn info(a: InfoArgs) -> Result<()> {
 }
 
 pub fn waypoints(a: WaypointsArgs) -> Result<()> {
-    if !(a.distance > 0.0) {
+    if a.distance.is_nan() || a.distance <= 0.0 {
         bail!("--distance must be positive, got {}", a.distance);
     }
     let map = load(&a.file)?;
@@ -152,12 +163,15 @@ pub fn waypoints(a: WaypointsArgs) -> Result<()> {
 }
 
 pub fn lane_samples(a: LaneSamplesArgs) -> Result<()> {
-    if !(a.step > 0.0) {
+    if a.step.is_nan() || a.step <= 0.0 {
         bail!("--step must be positive, got {}", a.step);
     }
     let map = load(&a.file)?;
     let mut w = out();
-    let mut hdr: Vec<String> = ["q_road_id", "q_lane_id", "q_s"].iter().map(|s| s.to_string()).collect();
+    let mut hdr: Vec<String> = ["q_road_id", "q_lane_id", "q_s"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
     hdr.extend(WAYPOINT_FIELDS.iter().map(|s| s.to_string()));
     row(&mut w, &hdr)?;
     for road in &map.opendrive().roads {
@@ -201,7 +215,8 @@ pub fn topology(a: TopologyArgs) -> Result<()> {
 
 /// Reads qx, qy, qz from a CSV by header name (plain comma-separated, no quoting).
 fn read_points(path: &Path) -> Result<Vec<Location>> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     let mut lines = text.lines();
     let header: Vec<&str> = lines
         .next()
@@ -224,10 +239,19 @@ fn read_points(path: &Path) -> Result<Vec<Location>> {
         let cells: Vec<&str> = line.split(',').collect();
         let get = |i: usize, name: &str| -> Result<f64> {
             let v = cells.get(i).map(|c| c.trim()).unwrap_or("");
-            v.parse::<f64>()
-                .with_context(|| format!("{}:{}: `{name}`=\"{v}\" is not a number", path.display(), n + 2))
+            v.parse::<f64>().with_context(|| {
+                format!(
+                    "{}:{}: `{name}`=\"{v}\" is not a number",
+                    path.display(),
+                    n + 2
+                )
+            })
         };
-        pts.push(Location::new(get(ix, "qx")?, get(iy, "qy")?, get(iz, "qz")?));
+        pts.push(Location::new(
+            get(ix, "qx")?,
+            get(iy, "qy")?,
+            get(iz, "qz")?,
+        ));
     }
     Ok(pts)
 }

@@ -5,7 +5,9 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use priboot_map::{LaneMarkingColor, LaneMarkingType, LaneType, Location, Map, SignalKind};
 use std::path::PathBuf;
-use tiny_skia::{Color, FillRule, LineCap, Paint, PathBuilder, Pixmap, Stroke, StrokeDash, Transform};
+use tiny_skia::{
+    Color, FillRule, LineCap, Paint, PathBuilder, Pixmap, Stroke, StrokeDash, Transform,
+};
 
 #[derive(Args)]
 pub struct RenderArgs {
@@ -27,7 +29,10 @@ struct View {
 
 impl View {
     fn px(&self, p: &Location) -> (f32, f32) {
-        (((p.x - self.min_x) * self.scale) as f32, ((p.y - self.min_y) * self.scale) as f32)
+        (
+            ((p.x - self.min_x) * self.scale) as f32,
+            ((p.y - self.min_y) * self.scale) as f32,
+        )
     }
 }
 
@@ -72,7 +77,10 @@ pub fn run(a: RenderArgs) -> Result<()> {
     }
     let b = map.bounds();
     let margin = 5.0;
-    let (w_m, h_m) = (b.max_x - b.min_x + 2.0 * margin, b.max_y - b.min_y + 2.0 * margin);
+    let (w_m, h_m) = (
+        b.max_x - b.min_x + 2.0 * margin,
+        b.max_y - b.min_y + 2.0 * margin,
+    );
     let scale = a.size as f64 / w_m.max(h_m);
     let view = View {
         min_x: b.min_x - margin,
@@ -90,7 +98,13 @@ pub fn run(a: RenderArgs) -> Result<()> {
         let ring: Vec<Location> = inner.iter().chain(outer.iter().rev()).copied().collect();
         if let Some(path) = polyline(&view, &ring) {
             let (r, g, bl) = lane_colour(l.lane_type, l.junction_id >= 0);
-            pm.fill_path(&path, &paint(r, g, bl, 255), FillRule::Winding, Transform::identity(), None);
+            pm.fill_path(
+                &path,
+                &paint(r, g, bl, 255),
+                FillRule::Winding,
+                Transform::identity(),
+                None,
+            );
         }
     }
     // 2. Markings outside junctions: each lane's own roadMark on its outer border, and the
@@ -107,13 +121,21 @@ pub fn run(a: RenderArgs) -> Result<()> {
         let centre = (l.lane_id == -1 || (l.lane_id == 1 && !has_right))
             .then(|| sec.lanes.iter().find(|x| x.id == 0))
             .flatten();
-        for (marks, outer_side) in [(Some(&lane.road_marks), true), (centre.map(|c| &c.road_marks), false)] {
+        for (marks, outer_side) in [
+            (Some(&lane.road_marks), true),
+            (centre.map(|c| &c.road_marks), false),
+        ] {
             let Some(marks) = marks else { continue };
             for (i, m) in marks.iter().enumerate() {
                 let s_a = sec.s + m.s_offset;
-                let s_b = marks.get(i + 1).map(|n| sec.s + n.s_offset).unwrap_or(sec.s_end);
+                let s_b = marks
+                    .get(i + 1)
+                    .map(|n| sec.s + n.s_offset)
+                    .unwrap_or(sec.s_end);
                 let (dash, double) = match m.kind {
-                    LaneMarkingType::None | LaneMarkingType::Grass | LaneMarkingType::Other => continue,
+                    LaneMarkingType::None | LaneMarkingType::Grass | LaneMarkingType::Other => {
+                        continue
+                    }
                     LaneMarkingType::Curb => (false, false),
                     LaneMarkingType::Solid => (false, false),
                     LaneMarkingType::Broken | LaneMarkingType::BottsDots => (true, false),
@@ -135,7 +157,8 @@ pub fn run(a: RenderArgs) -> Result<()> {
                     ..Stroke::default()
                 };
                 if dash {
-                    st.dash = StrokeDash::new(vec![(3.0 * scale) as f32, (6.0 * scale) as f32], 0.0);
+                    st.dash =
+                        StrokeDash::new(vec![(3.0 * scale) as f32, (6.0 * scale) as f32], 0.0);
                 }
                 pm.stroke_path(&path, &col, &st, Transform::identity(), None);
             }
@@ -162,13 +185,22 @@ pub fn run(a: RenderArgs) -> Result<()> {
         ..Stroke::default()
     };
     for s in map.signals() {
-        if !matches!(s.kind, SignalKind::TrafficLight | SignalKind::Stop | SignalKind::Yield) {
+        if !matches!(
+            s.kind,
+            SignalKind::TrafficLight | SignalKind::Stop | SignalKind::Yield
+        ) {
             continue;
         }
         for w in map.stop_waypoints(s) {
             let area = map.trigger_area(s, w.lane_id, 0.3);
             if let Some(path) = polyline(&view, &area) {
-                pm.stroke_path(&path, &paint(230, 60, 60, 255), &line, Transform::identity(), None);
+                pm.stroke_path(
+                    &path,
+                    &paint(230, 60, 60, 255),
+                    &line,
+                    Transform::identity(),
+                    None,
+                );
             }
         }
     }
