@@ -124,6 +124,9 @@ impl CoverageAccumulator {
         }
         self.r0 = self.r0.min(r0);
         self.r1 = self.r1.max(r1);
+        let acc = &mut self.acc[..];
+        let dirty = &mut self.dirty[..];
+        let stride = self.stride;
         for row in r0..r1 {
             let ya = p[1].max(row as f32);
             let yb = q[1].min(row as f32 + 1.0);
@@ -134,24 +137,23 @@ impl CoverageAccumulator {
             let xa = p[0] + (ya - p[1]) * dxdy;
             let xb = p[0] + (yb - p[1]) * dxdy;
             let (x0, x1) = if xa < xb { (xa, xb) } else { (xb, xa) };
-            let base = row * self.stride;
-            let acc = &mut self.acc[base..base + self.stride];
+            let base = row * stride;
             let x0i = floor_pos(x0);
             let x1c = ceil_pos(x1);
-            let i0 = x0i as usize;
+            let i0 = base + x0i as usize;
             if x1c <= x0i + 1.0 {
                 // Within one cell: its share right of the mean x carries to the next cell.
                 let xm = 0.5 * (x0 + x1) - x0i;
                 acc[i0] += d * (1.0 - xm);
                 acc[i0 + 1] += d * xm;
-                self.dirty[row] |= blocks(i0, i0 + 2);
+                dirty[row] |= blocks(i0 - base, i0 - base + 2);
             } else {
                 let s = 1.0 / (x1 - x0);
                 let f0 = x0 - x0i;
                 let a0 = 0.5 * s * (1.0 - f0) * (1.0 - f0);
                 let f1 = x1 - x1c + 1.0;
                 let am = 0.5 * s * f1 * f1;
-                let i1 = x1c as usize; // one past the last crossed cell
+                let i1 = base + x1c as usize; // one past the last crossed cell
                 acc[i0] += d * a0;
                 if i1 == i0 + 2 {
                     acc[i0 + 1] += d * (1.0 - a0 - am);
@@ -165,7 +167,7 @@ impl CoverageAccumulator {
                     acc[i1 - 1] += d * (1.0 - a2 - am);
                 }
                 acc[i1] += d * am;
-                self.dirty[row] |= blocks(i0, i1 + 1);
+                dirty[row] |= blocks(i0 - base, i1 - base + 1);
             }
         }
     }

@@ -170,12 +170,23 @@ impl BevRenderer {
     /// Draws the layers straight into the 224x224 grid with area coverage and composites
     /// them in order into `self.rgb` (planar, 0..255). With `masks`, also writes each
     /// layer's coverage (14x224x224).
-    fn draw_network(&mut self, snap: &WorldSnapshot, mut masks: Option<&mut [f32]>) {
+    ///
+    /// `dst` (planar 3x224x224) receives `value * scale[ch] + offset[ch]`: compositing is a
+    /// convex combination, so it can run directly on ImageNet-normalised values.
+    fn draw_network(&mut self, snap: &WorldSnapshot, dst: Option<&mut [f32]>, scale: [f32; 3], offset: [f32; 3], mut masks: Option<&mut [f32]>) {
         let view = Self::view(snap, Grid::network());
         self.scene.build(&self.statics, snap, &view, &self.config.rules);
         let n = NET * NET;
-        self.rgb.clear();
-        self.rgb.resize(3 * n, 0.0);
+        let dst = match dst {
+            Some(d) => d,
+            None => {
+                self.rgb.resize(3 * n, 0.0);
+                &mut self.rgb[..]
+            }
+        };
+        for ch in 0..3 {
+            dst[ch * n..(ch + 1) * n].fill(offset[ch]);
+        }
         if let Some(m) = masks.as_deref_mut() {
             m.iter_mut().for_each(|v| *v = 0.0);
         }
@@ -192,8 +203,9 @@ impl BevRenderer {
                         .add_polygon(&self.scene.pts[sh.start as usize..(sh.start + sh.len) as usize]);
                 }
             }
-            let col = self.config.rules.palette.color(layer).map(|c| c as f32);
-            let (r, rest) = self.rgb.split_at_mut(n);
+            let c8 = self.config.rules.palette.color(layer);
+            let col: [f32; 3] = std::array::from_fn(|ch| c8[ch] as f32 * scale[ch] + offset[ch]);
+            let (r, rest) = dst.split_at_mut(n);
             let (g, b) = rest.split_at_mut(n);
             let mut plane = masks
                 .as_deref_mut()
@@ -225,19 +237,14 @@ impl BevRenderer {
 
     pub fn render_network_input_into(&mut self, snap: &WorldSnapshot, out: &mut [f32]) {
         assert_eq!(out.len(), 3 * NET * NET, "network input is 3x224x224");
-        self.draw_network(snap, None);
-        let n = NET * NET;
-        for ch in 0..3 {
-            let (k, b) = (1.0 / (255.0 * IMAGENET_STD[ch]), -IMAGENET_MEAN[ch] / IMAGENET_STD[ch]);
-            for (o, &v) in out[ch * n..(ch + 1) * n].iter_mut().zip(&self.rgb[ch * n..(ch + 1) * n]) {
-                *o = v * k + b;
-            }
-        }
+        let scale = std::array::from_fn(|ch| 1.0 / (255.0 * IMAGENET_STD[ch]));
+        let offset = std::array::from_fn(|ch| -IMAGENET_MEAN[ch] / IMAGENET_STD[ch]);
+        self.draw_network(snap, Some(out), scale, offset, None);
     }
 
     /// The directly drawn 224x224 network view as 8-bit RGB (for looking at it).
     pub fn render_network_rgb(&mut self, snap: &WorldSnapshot) -> RgbImage {
-        self.draw_network(snap, None);
+        self.draw_network(snap, None, [1.0; 3], [0.0; 3], None);
         let n = NET * NET;
         let mut img = RgbImage::new(NET, NET);
         for k in 0..n {
@@ -252,7 +259,7 @@ impl BevRenderer {
     /// layer's area coverage in [0, 1], CHW f32 14x224x224, same grid as the network input.
     pub fn render_mask_tensor(&mut self, snap: &WorldSnapshot) -> Vec<f32> {
         let mut out = vec![0f32; LAYER_COUNT * NET * NET];
-        self.draw_network(snap, Some(&mut out));
+        self.draw_network(snap, None, [1.0; 3], [0.0; 3], Some(&mut out));
         out
     }
 }

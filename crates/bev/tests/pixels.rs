@@ -235,3 +235,27 @@ fn static_layers_are_culled_to_the_view() {
     assert!(m.get(Layer::Road, 200 + 30, 400) && m.get(Layer::Road, 200 - 30, 10));
     assert!(!m.get(Layer::Road, 200 + 45, 400) && !m.get(Layer::Road, 200 - 45, 400));
 }
+
+#[test]
+fn direct_network_input_approximates_the_resize_path() {
+    let map = straight_road("broken");
+    let mut bev = faithful(&map);
+    let mut snap = snapshot(0.0, 1.75, 20.0);
+    snap.route = (0..100).map(|i| Vec3::new(i as f64, 1.75, 0.0)).collect();
+    for k in 0..6 {
+        snap.actors.push(actor_at(&snap, 10 + k, ActorClass::Vehicle, "vehicle.audi.tt", 8.0 * k as f64 - 10.0, -3.5, (2.2, 1.0)));
+    }
+    let direct = bev.render_network_input(&snap);
+    let resized = bev.render_network_input_via_resize(&snap);
+    assert_eq!(direct.len(), 3 * 224 * 224);
+    let mad = direct.iter().zip(&resized).map(|(a, b)| (a - b).abs()).sum::<f32>() / direct.len() as f32;
+    // Normalised units (1/255 of a colour level is ~0.017): well under one level on average.
+    assert!(mad < 0.01, "mean abs diff {mad}");
+    // The ego sits at (163.2, 112.2) of the crop: its mask channel is full there.
+    let masks = bev.render_mask_tensor(&snap);
+    let n = 224 * 224;
+    assert!((masks[Layer::Ego.index() * n + 163 * 224 + 112] - 1.0).abs() < 1e-5);
+    assert_eq!(masks[Layer::Ego.index() * n + 100 * 224 + 112], 0.0);
+    // Black background normalises to -mean/std.
+    assert!((direct[0] - (-0.485 / 0.229)).abs() < 1e-5);
+}
