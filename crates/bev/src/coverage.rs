@@ -125,9 +125,8 @@ impl CoverageAccumulator {
         self.r0 = self.r0.min(r0);
         self.r1 = self.r1.max(r1);
         let acc = &mut self.acc[..];
-        let dirty = &mut self.dirty[..];
         let stride = self.stride;
-        for row in r0..r1 {
+        for (row, dirty) in self.dirty.iter_mut().enumerate().take(r1).skip(r0) {
             let ya = p[1].max(row as f32);
             let yb = q[1].min(row as f32 + 1.0);
             if yb <= ya {
@@ -146,7 +145,7 @@ impl CoverageAccumulator {
                 let xm = 0.5 * (x0 + x1) - x0i;
                 acc[i0] += d * (1.0 - xm);
                 acc[i0 + 1] += d * xm;
-                dirty[row] |= blocks(i0 - base, i0 - base + 2);
+                *dirty |= blocks(i0 - base, i0 - base + 2);
             } else {
                 let s = 1.0 / (x1 - x0);
                 let f0 = x0 - x0i;
@@ -167,7 +166,7 @@ impl CoverageAccumulator {
                     acc[i1 - 1] += d * (1.0 - a2 - am);
                 }
                 acc[i1] += d * am;
-                dirty[row] |= blocks(i0 - base, i1 - base + 1);
+                *dirty |= blocks(i0 - base, i1 - base + 1);
             }
         }
     }
