@@ -243,7 +243,7 @@ impl<R: Read> DriveLogReader<R> {
         }
         self.version = version;
         let json_len = u32::from_le_bytes([head[12], head[13], head[14], head[15]]) as u64;
-        self.check_size("header JSON", json_len + 4, place)?;
+        self.check_size("the header JSON", json_len + 4, place)?;
         let mut json = vec![0u8; json_len as usize];
         self.fill(&mut json, "the header JSON", place)?;
         let mut crc = [0u8; 4];
@@ -326,7 +326,7 @@ impl<R: Read> DriveLogReader<R> {
                 },
             ));
         }
-        self.check_size("block payload", comp_len, place)?;
+        self.check_size("a block payload", comp_len, place)?;
         let mut comp = std::mem::take(&mut self.comp);
         comp.resize(comp_len as usize, 0);
         let filled = self.fill(&mut comp, "a block payload", place);

@@ -151,8 +151,7 @@ fn bev(a: BevArgs) -> anyhow::Result<()> {
                 return Ok(false);
             }
             Ok(true)
-        })
-        .with_context(|| format!("reading {}", a.file.display()))?;
+        })?;
         let snap = found.with_context(|| {
             format!(
                 "{}: no frame {} (frames are 20 Hz indices from 0)",
@@ -204,8 +203,7 @@ fn bev(a: BevArgs) -> anyhow::Result<()> {
         enc.as_mut().expect("set above").write_frame(&frame)?;
         written += 1;
         Ok(true)
-    })
-    .with_context(|| format!("reading {}", a.file.display()))?;
+    })?;
     drop(enc);
     println!(
         "{written} frames ({} ms apart) -> {}",
