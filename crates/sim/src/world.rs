@@ -515,9 +515,8 @@ impl World {
             };
             walkers::place(&self.ctx.graph, &mut w);
             self.walkers.push(w);
-            return true;
         }
-        false
+        true
     }
 
     /// Keeps traffic around the ego: actors beyond the radius (+30 m) are respawned inside.
