@@ -242,6 +242,15 @@ impl<R: Read> DriveLogReader<R> {
             ));
         }
         self.version = version;
+        let flags = u16::from_le_bytes([head[10], head[11]]);
+        if flags != 0 {
+            // Reserved in version 1: a reader that does not know a flag must not guess.
+            return Err(self.fail(
+                10,
+                place,
+                Problem::Invalid(format!("header flags {flags:#06x} (version 1 has none)")),
+            ));
+        }
         let json_len = u32::from_le_bytes([head[12], head[13], head[14], head[15]]) as u64;
         self.check_size("the header JSON", json_len + 4, place)?;
         let mut json = vec![0u8; json_len as usize];

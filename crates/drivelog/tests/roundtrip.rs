@@ -203,3 +203,60 @@ fn block_offsets(bytes: &[u8]) -> Vec<usize> {
     assert_eq!(&bytes[at..at + 4], b"DLEN");
     v
 }
+
+#[test]
+fn every_cut_and_every_flipped_byte_gives_a_prefix_and_an_error() {
+    let (h, fs) = frames(45, 2);
+    let mut small = h.clone();
+    small.route.truncate(60);
+    let fs: Vec<DriveFrame> = fs
+        .into_iter()
+        .map(|mut f| {
+            f.snapshot.route.retain(|p| p.x < 160.0);
+            f
+        })
+        .collect();
+    let bytes = write(&small, &fs);
+    let step = (bytes.len() / 400).max(1);
+    for cut in (0..bytes.len()).step_by(step) {
+        match DriveLogReader::new(&bytes[..cut], NAME, Some(cut as u64)) {
+            Err(e) => assert!(e.is_truncation(), "cut {cut}: {e}"),
+            Ok(mut r) => {
+                let mut n = 0;
+                loop {
+                    match r.next_frame() {
+                        Ok(Some(f)) => {
+                            assert_eq!(f, fs[n], "cut {cut}");
+                            n += 1;
+                        }
+                        Ok(None) => panic!("cut {cut}: a cut log read as complete"),
+                        Err(e) => {
+                            assert!(e.is_truncation(), "cut {cut}: {e}");
+                            break;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    for at in (0..bytes.len()).step_by(step).chain(0..40) {
+        let mut bad = bytes.clone();
+        bad[at] ^= 0x40;
+        let (got, err) = match DriveLogReader::new(&bad[..], NAME, Some(bad.len() as u64)) {
+            Err(_) => continue,
+            Ok(mut r) => {
+                let mut got = Vec::new();
+                let err = loop {
+                    match r.next_frame() {
+                        Ok(Some(f)) => got.push(f),
+                        Ok(None) => break None,
+                        Err(e) => break Some(e),
+                    }
+                };
+                (got, err)
+            }
+        };
+        assert!(err.is_some(), "flip at {at} went unnoticed");
+        assert_eq!(got, fs[..got.len()], "flip at {at}");
+    }
+}
