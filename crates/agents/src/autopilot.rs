@@ -57,7 +57,10 @@ impl Pid {
         self.buf.push_back(error);
         let (de, ie) = if self.buf.len() >= 2 {
             let n = self.buf.len();
-            ((self.buf[n - 1] - self.buf[n - 2]) / DT, self.buf.iter().sum::<f64>() * DT)
+            (
+                (self.buf[n - 1] - self.buf[n - 2]) / DT,
+                self.buf.iter().sum::<f64>() * DT,
+            )
         } else {
             (0.0, 0.0)
         };
@@ -101,7 +104,11 @@ impl Autopilot {
         let min_distance = BASE_MIN_DISTANCE_M + DISTANCE_RATIO * speed_mps;
         let mut removed = 0;
         for (i, wp) in self.plan.iter().enumerate() {
-            let md = if self.plan.len() - i == 1 { 1.0 } else { min_distance };
+            let md = if self.plan.len() - i == 1 {
+                1.0
+            } else {
+                min_distance
+            };
             let l = wp.location();
             if (l.x - e.x).hypot(l.y - e.y).hypot(l.z - e.z) < md {
                 removed += 1;
@@ -171,15 +178,15 @@ impl Autopilot {
             };
             if (use_bbs || t_wpt.is_junction) && corridor.len() >= 2 {
                 let obb = v.obb();
-                if corridor.windows(2).any(|seg| obb.near_segment(seg[0], seg[1], ext[1])) {
+                if corridor
+                    .windows(2)
+                    .any(|seg| obb.near_segment(seg[0], seg[1], ext[1]))
+                {
                     return true;
                 }
                 continue;
             }
             let same = |a: &Waypoint| a.road_id == t_wpt.road_id && a.lane_id == t_wpt.lane_id;
-            if std::env::var_os("AP_DEBUG").is_some() {
-                eprintln!("t={:.2} veh {} d={:.1} ego ({},{}) tgt ({},{}) next {:?}", obs.time_s, v.id, (vx - e.x).hypot(vy - e.y), ego_wpt.road_id, ego_wpt.lane_id, t_wpt.road_id, t_wpt.lane_id, next_wpt.map(|n| (n.road_id, n.lane_id)));
-            }
             if !same(&ego_wpt) && !next_wpt.is_some_and(|n| same(&n)) {
                 continue;
             }
@@ -188,9 +195,6 @@ impl Autopilot {
             let hx = VEHICLES[v.blueprint].extent[0];
             let rear = [vx - hx * tc, vy - hx * ts];
             if is_within_distance(rear, front, e.yaw_deg, max_distance, 0.0, 90.0) {
-                if std::env::var_os("AP_DEBUG").is_some() {
-                    eprintln!("  HAZARD veh {} ego speed {:.2} maxd {:.1}", v.id, e.speed_mps, max_distance);
-                }
                 return true;
             }
         }
@@ -199,7 +203,14 @@ impl Autopilot {
 
     /// The ego's footprint along its plan within `max_distance` (centre line points; the
     /// corridor half width is the ego's half width).
-    fn route_corridor(&self, x: f64, y: f64, _yaw: f64, _half_w: f64, max_distance: f64) -> Vec<[f64; 2]> {
+    fn route_corridor(
+        &self,
+        x: f64,
+        y: f64,
+        _yaw: f64,
+        _half_w: f64,
+        max_distance: f64,
+    ) -> Vec<[f64; 2]> {
         let mut pts = vec![[x, y]];
         for wp in &self.plan {
             let l = wp.location();
@@ -253,7 +264,14 @@ impl Autopilot {
 /// angle from the reference's heading between `lo` and `hi` degrees. CARLA tests
 /// `lo < angle`; here the lower bound is inclusive, because our kinematic actors sit
 /// exactly on the lane centre, where the angle is exactly 0 (CARLA's physics never is).
-fn is_within_distance(target: [f64; 2], reference: [f64; 2], ref_yaw_deg: f64, max_distance: f64, lo: f64, hi: f64) -> bool {
+fn is_within_distance(
+    target: [f64; 2],
+    reference: [f64; 2],
+    ref_yaw_deg: f64,
+    max_distance: f64,
+    lo: f64,
+    hi: f64,
+) -> bool {
     let (dx, dy) = (target[0] - reference[0], target[1] - reference[1]);
     let norm = dx.hypot(dy);
     if norm < 0.001 {
@@ -263,7 +281,10 @@ fn is_within_distance(target: [f64; 2], reference: [f64; 2], ref_yaw_deg: f64, m
         return false;
     }
     let (s, c) = ref_yaw_deg.to_radians().sin_cos();
-    let angle = ((c * dx + s * dy) / norm).clamp(-1.0, 1.0).acos().to_degrees();
+    let angle = ((c * dx + s * dy) / norm)
+        .clamp(-1.0, 1.0)
+        .acos()
+        .to_degrees();
     lo <= angle && angle < hi
 }
 
@@ -292,8 +313,11 @@ impl Agent for Autopilot {
 
     fn run_step(&mut self, obs: &Observation<'_>) -> Control {
         let speed = obs.ego.speed_mps.abs();
-        let hazard = self.vehicle_hazard(obs, BASE_VEHICLE_THRESHOLD_M + DETECTION_SPEED_RATIO * speed)
-            | self.light_hazard(obs, BASE_TLIGHT_THRESHOLD_M + DETECTION_SPEED_RATIO * speed);
+        let hazard = self.vehicle_hazard(
+            obs,
+            BASE_VEHICLE_THRESHOLD_M + DETECTION_SPEED_RATIO * speed,
+        ) | self
+            .light_hazard(obs, BASE_TLIGHT_THRESHOLD_M + DETECTION_SPEED_RATIO * speed);
         let mut control = self.local_planner(obs);
         if hazard {
             control.throttle = 0.0;
@@ -310,12 +334,43 @@ mod tests {
 
     #[test]
     fn within_distance_is_a_forward_cone() {
-        assert!(is_within_distance([5.0, 1.0], [0.0, 0.0], 0.0, 10.0, 0.0, 90.0));
-        assert!(!is_within_distance([-5.0, 1.0], [0.0, 0.0], 0.0, 10.0, 0.0, 90.0));
-        assert!(!is_within_distance([11.0, 0.5], [0.0, 0.0], 0.0, 10.0, 0.0, 90.0));
-        assert!(is_within_distance([5.0, 0.0], [0.0, 0.0], 0.0, 10.0, 0.0, 90.0), "dead ahead");
+        assert!(is_within_distance(
+            [5.0, 1.0],
+            [0.0, 0.0],
+            0.0,
+            10.0,
+            0.0,
+            90.0
+        ));
+        assert!(!is_within_distance(
+            [-5.0, 1.0],
+            [0.0, 0.0],
+            0.0,
+            10.0,
+            0.0,
+            90.0
+        ));
+        assert!(!is_within_distance(
+            [11.0, 0.5],
+            [0.0, 0.0],
+            0.0,
+            10.0,
+            0.0,
+            90.0
+        ));
+        assert!(
+            is_within_distance([5.0, 0.0], [0.0, 0.0], 0.0, 10.0, 0.0, 90.0),
+            "dead ahead"
+        );
         // Facing +y (yaw 90): a point at +y is ahead.
-        assert!(is_within_distance([0.2, 5.0], [0.0, 0.0], 90.0, 10.0, 0.0, 90.0));
+        assert!(is_within_distance(
+            [0.2, 5.0],
+            [0.0, 0.0],
+            90.0,
+            10.0,
+            0.0,
+            90.0
+        ));
     }
 
     #[test]

@@ -31,10 +31,24 @@ fn empty_world() -> RunConfig {
 
 fn drive(agent: &mut dyn Agent, cfg: &RunConfig) -> priboot_sim::RouteRun {
     let file = bench2drive();
-    let route = file.routes.iter().find(|r| r.town == "Town01").expect("a Town01 route");
+    let route = file
+        .routes
+        .iter()
+        .find(|r| r.town == "Town01")
+        .expect("a Town01 route");
     let ctx = town01();
-    let dense = RoutePlanner::new(&*ctx.map).plan(&route.keypoints).expect("plan");
-    run_route(&ctx, &dense, &format!("RouteScenario_{}_rep0", route.id), 0, agent, cfg).expect("run")
+    let dense = RoutePlanner::new(&*ctx.map)
+        .plan(&route.keypoints)
+        .expect("plan");
+    run_route(
+        &ctx,
+        &dense,
+        &format!("RouteScenario_{}_rep0", route.id),
+        0,
+        agent,
+        cfg,
+    )
+    .expect("run")
 }
 
 #[test]
@@ -49,11 +63,19 @@ fn route_follower_on_an_empty_town01_route_is_perfect() {
 #[test]
 fn an_agent_that_stands_still_gets_blocked() {
     let run = drive(&mut StandStill, &empty_world());
-    assert_eq!(run.record.status, "Failed - Agent got blocked", "{:#?}", run.record);
+    assert_eq!(
+        run.record.status, "Failed - Agent got blocked",
+        "{:#?}",
+        run.record
+    );
     assert_eq!(run.record.infractions.vehicle_blocked.len(), 1);
     assert!(run.record.scores.score_route < 5.0);
     // LB2.0 blocks after 180 s below 0.1 m/s.
-    assert!((run.record.meta.duration_game - 180.0).abs() < 1.0, "{}", run.record.meta.duration_game);
+    assert!(
+        (run.record.meta.duration_game - 180.0).abs() < 1.0,
+        "{}",
+        run.record.meta.duration_game
+    );
 }
 
 fn opts(out: PathBuf, jobs: usize, subset: &str) -> EvalOptions {
@@ -104,7 +126,13 @@ fn normalised(path: &Path) -> serde_json::Value {
 #[test]
 fn same_seed_gives_the_same_results_for_any_job_count_and_score_reproduces_them() {
     let file = bench2drive();
-    let ids: Vec<&str> = file.routes.iter().filter(|r| r.town == "Town01").map(|r| r.id.as_str()).take(2).collect();
+    let ids: Vec<&str> = file
+        .routes
+        .iter()
+        .filter(|r| r.town == "Town01")
+        .map(|r| r.id.as_str())
+        .take(2)
+        .collect();
     let subset = ids.join(",");
     let dir = std::env::temp_dir().join(format!("priboot-sim-det-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -117,8 +145,19 @@ fn same_seed_gives_the_same_results_for_any_job_count_and_score_reproduces_them(
     assert_eq!(out_a.results.checkpoint.records.len(), 2);
     assert_eq!(out_a.results.checkpoint.progress, Some([2, 2]));
     // Records are in the file's order whatever finished first.
-    let rid: Vec<&str> = out_a.results.checkpoint.records.iter().map(|r| r.route_id.as_str()).collect();
-    assert_eq!(rid, ids.iter().map(|i| format!("RouteScenario_{i}_rep0")).collect::<Vec<_>>());
+    let rid: Vec<&str> = out_a
+        .results
+        .checkpoint
+        .records
+        .iter()
+        .map(|r| r.route_id.as_str())
+        .collect();
+    assert_eq!(
+        rid,
+        ids.iter()
+            .map(|i| format!("RouteScenario_{i}_rep0"))
+            .collect::<Vec<_>>()
+    );
 
     // `priboot score` (load + merge + rescore) reproduces the written global record.
     let loaded = priboot_scoring::load_results(&a).unwrap();
@@ -146,14 +185,22 @@ fn same_seed_gives_the_same_results_for_any_job_count_and_score_reproduces_them(
 #[test]
 fn scenarios_are_reported_as_skipped_by_name() {
     let file = bench2drive();
-    let route = file.routes.iter().find(|r| r.town == "Town01" && !r.scenarios.is_empty()).unwrap();
+    let route = file
+        .routes
+        .iter()
+        .find(|r| r.town == "Town01" && !r.scenarios.is_empty())
+        .unwrap();
     let dir = std::env::temp_dir().join(format!("priboot-sim-skip-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let mut o = opts(dir.join("s.json"), 1, &route.id);
     o.run.world = empty_world().world;
     let factory = || -> Box<dyn Agent> { Box::new(Autopilot::new()) };
     let out = evaluate(&file, &o, &factory, |_, _, _| {}).unwrap();
-    let names: Vec<&str> = out.skipped_scenarios.iter().map(|(_, n, _)| n.as_str()).collect();
+    let names: Vec<&str> = out
+        .skipped_scenarios
+        .iter()
+        .map(|(_, n, _)| n.as_str())
+        .collect();
     for s in &route.scenarios {
         assert!(names.contains(&s.name.as_str()), "{} not reported", s.name);
     }

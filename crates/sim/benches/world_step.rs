@@ -22,15 +22,32 @@ fn main() {
     let &(p, d, _, _) = ctx
         .vehicle_slots
         .iter()
-        .min_by(|a, b| (a.2 - walk.2).hypot(a.3 - walk.3).total_cmp(&(b.2 - walk.2).hypot(b.3 - walk.3)))
+        .min_by(|a, b| {
+            (a.2 - walk.2)
+                .hypot(a.3 - walk.3)
+                .total_cmp(&(b.2 - walk.2).hypot(b.3 - walk.3))
+        })
         .expect("slots");
     let (pt, yaw, _) = ctx.graph.path(p).pose_at(d, 0);
     let spawn = priboot_map::Transform {
         location: priboot_map::Location::new(pt[0], pt[1], pt[2]),
-        rotation: priboot_map::Rotation { pitch: 0.0, yaw, roll: 0.0 },
+        rotation: priboot_map::Rotation {
+            pitch: 0.0,
+            yaw,
+            roll: 0.0,
+        },
     };
-    for (label, radius) in [("traffic over the whole town", None), ("traffic kept within 200 m of the ego", Some(200.0))] {
-        let cfg = WorldConfig { seed: 1, vehicles: 60, walkers: 40, radius_m: radius, ..WorldConfig::default() };
+    for (label, radius) in [
+        ("traffic over the whole town", None),
+        ("traffic kept within 200 m of the ego", Some(200.0)),
+    ] {
+        let cfg = WorldConfig {
+            seed: 1,
+            vehicles: 60,
+            walkers: 40,
+            radius_m: radius,
+            ..WorldConfig::default()
+        };
         let mut w = World::new(Arc::clone(&ctx), cfg, spawn);
         for _ in 0..2_000 {
             let c = lane_follow(&w, 8.0);
@@ -53,8 +70,14 @@ fn main() {
     }
 
     // Parallel scaling: the same 4 routes with 1 and 2 jobs.
-    let file = read_route_file(Path::new(&format!("{DATA}/routes/bench2drive220.xml"))).expect("routes");
-    let ids: Vec<String> = file.routes.iter().filter(|r| r.town == "Town01").map(|r| r.id.clone()).collect();
+    let file =
+        read_route_file(Path::new(&format!("{DATA}/routes/bench2drive220.xml"))).expect("routes");
+    let ids: Vec<String> = file
+        .routes
+        .iter()
+        .filter(|r| r.town == "Town01")
+        .map(|r| r.id.clone())
+        .collect();
     let factory = || -> Box<dyn Agent> { Box::new(RouteFollowAgent) };
     let out = std::env::temp_dir().join(format!("priboot-sim-bench-{}.json", std::process::id()));
     let mut times = Vec::new();
@@ -66,7 +89,14 @@ fn main() {
             subset: Some(ids.clone()),
             skip_missing_maps: false,
             seed: 0,
-            run: RunConfig { world: WorldConfig { vehicles: 60, walkers: 40, ..WorldConfig::default() }, ..RunConfig::default() },
+            run: RunConfig {
+                world: WorldConfig {
+                    vehicles: 60,
+                    walkers: 40,
+                    ..WorldConfig::default()
+                },
+                ..RunConfig::default()
+            },
             output: out.clone(),
             resume: false,
             replay_dir: None,
@@ -78,8 +108,17 @@ fn main() {
         let t0 = Instant::now();
         let o = evaluate(&file, &opts, &factory, |_, _, _| {}).expect("eval");
         let s = t0.elapsed().as_secs_f64();
-        let game: f64 = o.results.checkpoint.records.iter().map(|r| r.meta.duration_game).sum();
-        println!("eval {} Town01 route runs, jobs={jobs}: {s:.2} s wall ({game:.0} s of game time)", o.results.checkpoint.records.len());
+        let game: f64 = o
+            .results
+            .checkpoint
+            .records
+            .iter()
+            .map(|r| r.meta.duration_game)
+            .sum();
+        println!(
+            "eval {} Town01 route runs, jobs={jobs}: {s:.2} s wall ({game:.0} s of game time)",
+            o.results.checkpoint.records.len()
+        );
         times.push(s);
     }
     println!("parallel scaling on 2 jobs: {:.2}x", times[0] / times[1]);

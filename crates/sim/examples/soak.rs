@@ -9,28 +9,51 @@ fn rss_kib() -> u64 {
     // Linux: resident pages in /proc/self/statm (second field), 4 KiB pages.
     std::fs::read_to_string("/proc/self/statm")
         .ok()
-        .and_then(|s| s.split_whitespace().nth(1).and_then(|v| v.parse::<u64>().ok()))
+        .and_then(|s| {
+            s.split_whitespace()
+                .nth(1)
+                .and_then(|v| v.parse::<u64>().ok())
+        })
         .map(|pages| pages * 4)
         .unwrap_or(0)
 }
 
 fn main() {
-    let steps: u64 = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(1_000_000);
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/maps/Town04.xodr");
+    let steps: u64 = std::env::args()
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1_000_000);
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/data/maps/Town04.xodr"
+    );
     let map = priboot_map::Map::from_file(path).expect("Town04");
     let ctx = Arc::new(MapContext::new(Arc::new(map)));
     let walk = ctx.sidewalk_slots.slots[ctx.sidewalk_slots.slots.len() / 2];
     let &(p, d, _, _) = ctx
         .vehicle_slots
         .iter()
-        .min_by(|a, b| (a.2 - walk.2).hypot(a.3 - walk.3).total_cmp(&(b.2 - walk.2).hypot(b.3 - walk.3)))
+        .min_by(|a, b| {
+            (a.2 - walk.2)
+                .hypot(a.3 - walk.3)
+                .total_cmp(&(b.2 - walk.2).hypot(b.3 - walk.3))
+        })
         .expect("slots");
     let (pt, yaw, _) = ctx.graph.path(p).pose_at(d, 0);
     let spawn = priboot_map::Transform {
         location: priboot_map::Location::new(pt[0], pt[1], pt[2]),
-        rotation: priboot_map::Rotation { pitch: 0.0, yaw, roll: 0.0 },
+        rotation: priboot_map::Rotation {
+            pitch: 0.0,
+            yaw,
+            roll: 0.0,
+        },
     };
-    let cfg = WorldConfig { seed: 3, vehicles: 60, walkers: 40, ..WorldConfig::default() };
+    let cfg = WorldConfig {
+        seed: 3,
+        vehicles: 60,
+        walkers: 40,
+        ..WorldConfig::default()
+    };
     let mut w = World::new(ctx, cfg, spawn);
     let mut snap = w.snapshot();
     // Warm-up: let caches (junction conflicts, snapshot buffers) fill before the baseline.
@@ -48,7 +71,11 @@ fn main() {
         collisions += w.step(c).collisions.len();
         w.snapshot_into(&mut snap);
         if i % 250_000 == 0 {
-            println!("step {i}: RSS {} KiB, {} actors", rss_kib(), snap.actors.len());
+            println!(
+                "step {i}: RSS {} KiB, {} actors",
+                rss_kib(),
+                snap.actors.len()
+            );
         }
     }
     let end = rss_kib();

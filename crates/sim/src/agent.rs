@@ -80,7 +80,9 @@ impl RouteFollower {
             }
             let a = rest[i].location();
             let b = rest[i + 1].location();
-            let d = (ego.x - a.x) * (b.x - a.x) + (ego.y - a.y) * (b.y - a.y) + (ego.z - a.z) * (b.z - a.z);
+            let d = (ego.x - a.x) * (b.x - a.x)
+                + (ego.y - a.y) * (b.y - a.y)
+                + (ego.z - a.z) * (b.z - a.z);
             if d > 0.0 {
                 closest = i + 1;
             }

@@ -26,7 +26,11 @@ pub enum EvalError {
         source: priboot_map::MapError,
     },
     #[error("no map for town {town} (route {route}): {file} does not exist")]
-    MissingMap { town: String, route: String, file: PathBuf },
+    MissingMap {
+        town: String,
+        route: String,
+        file: PathBuf,
+    },
     #[error("no route of the file is selected")]
     NothingSelected,
     #[error(transparent)]
@@ -203,7 +207,10 @@ pub fn evaluate(
                     file: path,
                 });
             }
-            let map = Map::from_file(&path).map_err(|source| EvalError::Map { file: path.clone(), source })?;
+            let map = Map::from_file(&path).map_err(|source| EvalError::Map {
+                file: path.clone(),
+                source,
+            })?;
             maps.insert(town.clone(), Arc::new(MapContext::new(Arc::new(map))));
         }
         runnable.push(it.clone());
@@ -230,11 +237,24 @@ pub fn evaluate(
             kept.insert(r.route_id.clone(), r);
         }
     }
-    let resumed = runnable.iter().filter(|i| kept.contains_key(&i.route_id)).count();
-    let todo: Vec<&EvalItem> = runnable.iter().filter(|i| !kept.contains_key(&i.route_id)).collect();
+    let resumed = runnable
+        .iter()
+        .filter(|i| kept.contains_key(&i.route_id))
+        .count();
+    let todo: Vec<&EvalItem> = runnable
+        .iter()
+        .filter(|i| !kept.contains_key(&i.route_id))
+        .collect();
     let total = runnable.len();
-    let mut records: Vec<Option<RouteRecord>> = runnable.iter().map(|i| kept.get(&i.route_id).cloned()).collect();
-    let pos_of: BTreeMap<usize, usize> = runnable.iter().enumerate().map(|(p, i)| (i.index, p)).collect();
+    let mut records: Vec<Option<RouteRecord>> = runnable
+        .iter()
+        .map(|i| kept.get(&i.route_id).cloned())
+        .collect();
+    let pos_of: BTreeMap<usize, usize> = runnable
+        .iter()
+        .enumerate()
+        .map(|(p, i)| (i.index, p))
+        .collect();
     let mut skipped_all = Vec::new();
 
     let next = AtomicUsize::new(0);
@@ -260,18 +280,35 @@ pub fn evaluate(
                         }
                     }
                     let (record, run, skipped) = match &dense[&item.route.id] {
-                        Err(e) => (failed_record(item, &format!("Simulation crashed ({e})")), None, Vec::new()),
+                        Err(e) => (
+                            failed_record(item, &format!("Simulation crashed ({e})")),
+                            None,
+                            Vec::new(),
+                        ),
                         Ok(route) => {
                             let skipped: Vec<(String, String)> = item
                                 .route
                                 .scenarios
                                 .iter()
-                                .filter(|s| !IMPLEMENTED_SCENARIOS.contains(&s.scenario_type.as_str()))
+                                .filter(|s| {
+                                    !IMPLEMENTED_SCENARIOS.contains(&s.scenario_type.as_str())
+                                })
                                 .map(|s| (s.name.clone(), s.scenario_type.clone()))
                                 .collect();
-                            match run_route(ctx, route, &item.route_id, item.index as i64, agent.as_mut(), &cfg) {
+                            match run_route(
+                                ctx,
+                                route,
+                                &item.route_id,
+                                item.index as i64,
+                                agent.as_mut(),
+                                &cfg,
+                            ) {
                                 Ok(run) => (run.record.clone(), Some(run), skipped),
-                                Err(e) => (failed_record(item, &format!("Simulation crashed ({e})")), None, skipped),
+                                Err(e) => (
+                                    failed_record(item, &format!("Simulation crashed ({e})")),
+                                    None,
+                                    skipped,
+                                ),
                             }
                         }
                     };
@@ -298,7 +335,11 @@ pub fn evaluate(
             for (n, t) in &done.skipped_scenarios {
                 skipped_all.push((done.route_id.clone(), n.clone(), t.clone()));
             }
-            if let (Some(dir), Some(run), Ok(route)) = (&opts.replay_dir, run.as_ref(), &dense[&runnable[p].route.id]) {
+            if let (Some(dir), Some(run), Ok(route)) = (
+                &opts.replay_dir,
+                run.as_ref(),
+                &dense[&runnable[p].route.id],
+            ) {
                 let ctx = &maps[&runnable[p].route.town];
                 if let Err(e) = replay::write_replay(dir, &done.route_id, ctx, route, run) {
                     write_error.get_or_insert(EvalError::Replay(e));

@@ -15,7 +15,14 @@ pub struct Obb {
 impl Obb {
     pub fn new(cx: f64, cy: f64, yaw_deg: f64, hx: f64, hy: f64) -> Obb {
         let (s, c) = yaw_deg.to_radians().sin_cos();
-        Obb { cx, cy, c, s, hx, hy }
+        Obb {
+            cx,
+            cy,
+            c,
+            s,
+            hx,
+            hy,
+        }
     }
 
     /// Radius of the circumscribed circle (broad phase).
@@ -42,12 +49,7 @@ impl Obb {
         if dx * dx + dy * dy > rr * rr {
             return false;
         }
-        let axes = [
-            (self.c, self.s),
-            (-self.s, self.c),
-            (o.c, o.s),
-            (-o.s, o.c),
-        ];
+        let axes = [(self.c, self.s), (-self.s, self.c), (o.c, o.s), (-o.s, o.c)];
         for (ax, ay) in axes {
             let dist = (dx * ax + dy * ay).abs();
             let ra = self.hx * (self.c * ax + self.s * ay).abs()

@@ -72,7 +72,11 @@ impl LanePath {
 
     /// Road s at arc length `d`.
     pub fn road_s_at(&self, d: f64) -> f64 {
-        let f = if self.length > 0.0 { (d / self.length).clamp(0.0, 1.0) } else { 0.0 };
+        let f = if self.length > 0.0 {
+            (d / self.length).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
         self.s_start + (self.s_end - self.s_start) * f
     }
 
@@ -150,15 +154,19 @@ impl LaneGraph {
                 width += wp.lane_width;
             }
             width /= (n + 1) as f64;
-            let (s_start, s_end) = if forward { (li.s0, li.s1) } else { (li.s1, li.s0) };
+            let (s_start, s_end) = if forward {
+                (li.s0, li.s1)
+            } else {
+                (li.s1, li.s0)
+            };
             let mid = map.waypoint_on_lane(k, 0.5 * (li.s0 + li.s1));
             let speed = map.speed_limit_mps(&mid);
             by_lane_index.insert(k, paths.len() as u32);
             paths.push(make_path(k, li, pts, width, s_start, s_end, speed));
         }
         // Links from CARLA's successor / predecessor rules.
-        for pi in 0..paths.len() {
-            let k = paths[pi].lane_index;
+        for path in paths.iter_mut() {
+            let k = path.lane_index;
             let li = map.lane(k);
             let s_mid = 0.5 * (li.s0 + li.s1);
             let wp = map.waypoint_on_lane(k, s_mid);
@@ -167,7 +175,7 @@ impl LaneGraph {
                     .iter()
                     .filter_map(|w: &Waypoint| by_lane_index.get(&w.lane_index).copied()),
             );
-            paths[pi].next = next;
+            path.next = next;
         }
         for pi in 0..paths.len() {
             let nexts = paths[pi].next.clone();

@@ -21,9 +21,9 @@ pub mod traffic;
 pub mod walkers;
 pub mod world;
 
-pub use ego::{Control, EgoState, VehicleParams};
-pub use lanes::{LaneGraph, LanePath, LanePosition};
-pub use world::{CollisionEvent, MapContext, StepReport, World, WorldConfig, DT_S, EGO_ID};
 pub use agent::{Agent, AgentFactory, Observation, RouteFollower};
-pub use runner::{run_route, RouteRun, RunConfig};
+pub use ego::{Control, EgoState, VehicleParams};
 pub use eval::{evaluate, parse_subset, EvalError, EvalOptions, EvalOutput, RouteDone};
+pub use lanes::{LaneGraph, LanePath, LanePosition};
+pub use runner::{run_route, RouteRun, RunConfig};
+pub use world::{CollisionEvent, MapContext, StepReport, World, WorldConfig, DT_S, EGO_ID};

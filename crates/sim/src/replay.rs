@@ -15,7 +15,13 @@ const MAX_SIDE_PX: f32 = 2400.0;
 const MARGIN_M: f64 = 25.0;
 
 /// Writes `<dir>/<route_id>.png` and, with frames, `<dir>/<route_id>.gif`.
-pub fn write_replay(dir: &Path, route_id: &str, ctx: &MapContext, route: &DenseRoute, run: &RouteRun) -> Result<(), String> {
+pub fn write_replay(
+    dir: &Path,
+    route_id: &str,
+    ctx: &MapContext,
+    route: &DenseRoute,
+    run: &RouteRun,
+) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let png = dir.join(format!("{route_id}.png"));
     trajectory_plot(ctx, route, run)?
@@ -30,7 +36,11 @@ pub fn write_replay(dir: &Path, route_id: &str, ctx: &MapContext, route: &DenseR
 
 /// Lanes (grey), route (blue), driven trajectory (green), infractions (red: collisions,
 /// orange: lights and stops, magenta: the rest).
-pub fn trajectory_plot(ctx: &MapContext, route: &DenseRoute, run: &RouteRun) -> Result<Pixmap, String> {
+pub fn trajectory_plot(
+    ctx: &MapContext,
+    route: &DenseRoute,
+    run: &RouteRun,
+) -> Result<Pixmap, String> {
     let pts = route
         .points
         .iter()
@@ -60,29 +70,30 @@ pub fn trajectory_plot(ctx: &MapContext, route: &DenseRoute, run: &RouteRun) -> 
     pm.fill(Color::from_rgba8(255, 255, 255, 255));
     // CARLA's frame is left-handed: with +y down the image, the map is not mirrored.
     let to_px = |x: f64, y: f64| (((x - x0) as f32) * scale, ((y - y0) as f32) * scale);
-    let draw_line = |pm: &mut Pixmap, pts: &mut dyn Iterator<Item = [f64; 2]>, rgba: [u8; 4], width: f32| {
-        let mut pb = PathBuilder::new();
-        let mut first = true;
-        for [x, y] in pts {
-            let (px, py) = to_px(x, y);
-            if first {
-                pb.move_to(px, py);
-                first = false;
-            } else {
-                pb.line_to(px, py);
+    let draw_line =
+        |pm: &mut Pixmap, pts: &mut dyn Iterator<Item = [f64; 2]>, rgba: [u8; 4], width: f32| {
+            let mut pb = PathBuilder::new();
+            let mut first = true;
+            for [x, y] in pts {
+                let (px, py) = to_px(x, y);
+                if first {
+                    pb.move_to(px, py);
+                    first = false;
+                } else {
+                    pb.line_to(px, py);
+                }
             }
-        }
-        if let Some(path) = pb.finish() {
-            let mut paint = Paint::default();
-            paint.set_color_rgba8(rgba[0], rgba[1], rgba[2], rgba[3]);
-            paint.anti_alias = true;
-            let stroke = Stroke {
-                width,
-                ..Stroke::default()
-            };
-            pm.stroke_path(&path, &paint, &stroke, SkTransform::identity(), None);
-        }
-    };
+            if let Some(path) = pb.finish() {
+                let mut paint = Paint::default();
+                paint.set_color_rgba8(rgba[0], rgba[1], rgba[2], rgba[3]);
+                paint.anti_alias = true;
+                let stroke = Stroke {
+                    width,
+                    ..Stroke::default()
+                };
+                pm.stroke_path(&path, &paint, &stroke, SkTransform::identity(), None);
+            }
+        };
     for p in &ctx.graph.paths {
         if p.lane_type != LaneType::DRIVING {
             continue;
@@ -93,7 +104,12 @@ pub fn trajectory_plot(ctx: &MapContext, route: &DenseRoute, run: &RouteRun) -> 
             .any(|q| q[0] >= x0 && q[0] <= x1 && q[1] >= y0 && q[1] <= y1);
         if inside {
             let lane_px = (p.width as f32 * scale).max(1.0);
-            draw_line(&mut pm, &mut p.points.iter().map(|q| [q[0], q[1]]), [215, 215, 215, 255], lane_px);
+            draw_line(
+                &mut pm,
+                &mut p.points.iter().map(|q| [q[0], q[1]]),
+                [215, 215, 215, 255],
+                lane_px,
+            );
         }
     }
     draw_line(
@@ -105,13 +121,18 @@ pub fn trajectory_plot(ctx: &MapContext, route: &DenseRoute, run: &RouteRun) -> 
         [40, 90, 230, 255],
         2.0,
     );
-    draw_line(&mut pm, &mut run.trajectory.iter().copied(), [20, 160, 60, 255], 2.0);
+    draw_line(
+        &mut pm,
+        &mut run.trajectory.iter().copied(),
+        [20, 160, 60, 255],
+        2.0,
+    );
     for inf in &run.infractions {
         let Some(l) = inf.location else { continue };
         let rgba = match inf.kind {
-            InfractionKind::CollisionPedestrian | InfractionKind::CollisionVehicle | InfractionKind::CollisionLayout => {
-                [220, 20, 20, 230]
-            }
+            InfractionKind::CollisionPedestrian
+            | InfractionKind::CollisionVehicle
+            | InfractionKind::CollisionLayout => [220, 20, 20, 230],
             InfractionKind::RedLight | InfractionKind::StopSign => [240, 140, 0, 230],
             _ => [200, 0, 200, 230],
         };
@@ -119,7 +140,13 @@ pub fn trajectory_plot(ctx: &MapContext, route: &DenseRoute, run: &RouteRun) -> 
         if let Some(c) = PathBuilder::from_circle(px, py, 6.0) {
             let mut paint = Paint::default();
             paint.set_color_rgba8(rgba[0], rgba[1], rgba[2], rgba[3]);
-            pm.fill_path(&c, &paint, tiny_skia::FillRule::Winding, SkTransform::identity(), None);
+            pm.fill_path(
+                &c,
+                &paint,
+                tiny_skia::FillRule::Winding,
+                SkTransform::identity(),
+                None,
+            );
         }
     }
     Ok(pm)
@@ -130,8 +157,10 @@ fn write_gif(path: &Path, run: &RouteRun) -> Result<(), String> {
     let first = &run.frames[0];
     let (w, h) = (first.width / 4, first.height / 4);
     let file = std::fs::File::create(path).map_err(|e| e.to_string())?;
-    let mut enc = gif::Encoder::new(std::io::BufWriter::new(file), w as u16, h as u16, &[]).map_err(|e| e.to_string())?;
-    enc.set_repeat(gif::Repeat::Infinite).map_err(|e| e.to_string())?;
+    let mut enc = gif::Encoder::new(std::io::BufWriter::new(file), w as u16, h as u16, &[])
+        .map_err(|e| e.to_string())?;
+    enc.set_repeat(gif::Repeat::Infinite)
+        .map_err(|e| e.to_string())?;
     let mut small = vec![0u8; w * h * 3];
     for img in &run.frames {
         for r in 0..h {

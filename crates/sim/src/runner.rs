@@ -5,8 +5,8 @@ use crate::agent::{Agent, Observation, RouteFollower};
 use crate::world::{MapContext, World, WorldConfig, DT_S};
 use priboot_bev::{BevConfig, BevRenderer, Preset, RgbImage};
 use priboot_criteria::{
-    CollisionEvent as RefCollision, CriteriaConfig, EndReason, Infraction, LightState, RouteCriteria, RunMeta,
-    TickInput,
+    CollisionEvent as RefCollision, CriteriaConfig, EndReason, Infraction, LightState,
+    RouteCriteria, RunMeta, TickInput,
 };
 use priboot_map::{Location, Rotation, Transform};
 use priboot_routes::{DenseRoute, RoutePoint};
@@ -133,7 +133,11 @@ pub fn run_route(
                 block_time_s: follower.block_time_s,
                 speed_mps: follower.speed_mps,
                 time_s: world.time_s(),
-                bev: if agent.wants_bev() { bev_img.as_ref() } else { None },
+                bev: if agent.wants_bev() {
+                    bev_img.as_ref()
+                } else {
+                    None
+                },
             };
             agent.run_step(&obs)
         };
@@ -142,14 +146,6 @@ pub fn run_route(
         let collisions = world.step(control).collisions.clone();
         follower.update_speed(world.ego(), DT_S);
         run.ticks += 1;
-        if let Some(id) = std::env::var("PRIBOOT_SIM_TRACE").ok().and_then(|v| v.parse::<u64>().ok()) {
-            let e = world.ego();
-            for v in world.vehicles().iter().filter(|v| v.id == id) {
-                let (s, c) = e.yaw_deg.to_radians().sin_cos();
-                let fwd = c * (v.pose[0] - e.x) + s * (v.pose[1] - e.y);
-                eprintln!("t={:.2} trace {} fwd_of_ego {:.2} speed {:.2} ego_speed {:.2} reason {:?} path {} ego_lane {:?}", world.time_s(), id, fwd, v.speed_mps, e.speed_mps, v.reason, v.path, world.ego_lane().map(|l| l.path));
-            }
-        }
         if cfg.record_trajectory {
             run.trajectory.push([world.ego().x, world.ego().y]);
         }
@@ -158,7 +154,11 @@ pub fn run_route(
         let e = world.ego();
         // A solid hit stops the ego inside the step; the collision sensor fires while it
         // still moves, so the referee sees the speed before the impact on such ticks.
-        let (vx, vy) = if collisions.is_empty() { e.velocity() } else { v_before };
+        let (vx, vy) = if collisions.is_empty() {
+            e.velocity()
+        } else {
+            v_before
+        };
         let ego_transform = Transform {
             location: Location::new(e.x, e.y, e.z),
             rotation: Rotation {
@@ -168,7 +168,12 @@ pub fn run_route(
             },
         };
         lights.clear();
-        lights.extend(world.signals().light_states().map(|(id, s)| (id, light_state(s))));
+        lights.extend(
+            world
+                .signals()
+                .light_states()
+                .map(|(id, s)| (id, light_state(s))),
+        );
         speeds.clear();
         speeds.extend(world.vehicles().iter().map(|v| v.speed_mps));
         let refs: Vec<RefCollision> = collisions
@@ -206,7 +211,10 @@ pub fn run_route(
         for v in world.vehicles() {
             let d = (v.pose[0] - e.x).hypot(v.pose[1] - e.y);
             if d < 40.0 {
-                eprintln!("vehicle {} at {:.1} m: speed {:.2} reason {:?} path {} d {:.1}", v.id, d, v.speed_mps, v.reason, v.path, v.d);
+                eprintln!(
+                    "vehicle {} at {:.1} m: speed {:.2} reason {:?} path {} d {:.1}",
+                    v.id, d, v.speed_mps, v.reason, v.path, v.d
+                );
             }
         }
         for w in world.walkers() {
@@ -216,7 +224,12 @@ pub fn run_route(
             }
         }
     }
-    let meta = RunMeta::new(route_id, index, world.time_s(), started.elapsed().as_secs_f64());
+    let meta = RunMeta::new(
+        route_id,
+        index,
+        world.time_s(),
+        started.elapsed().as_secs_f64(),
+    );
     Ok(RouteRun {
         record: referee.finish(meta),
         end: run.end,

@@ -89,7 +89,10 @@ impl Signals {
                 let path = &graph.paths[p as usize];
                 path.lane_type == LaneType::DRIVING
                     && !path.is_junction()
-                    && path.next.iter().any(|&q| graph.paths[q as usize].is_junction())
+                    && path
+                        .next
+                        .iter()
+                        .any(|&q| graph.paths[q as usize].is_junction())
             })
             .collect();
         let inside = |a: &SignalActor, p: u32, margin_x: f64, margin_y: f64| -> bool {
@@ -179,7 +182,10 @@ impl Signals {
             let mut slot_of = Vec::new();
             for &li in &lights {
                 let p = s.lights[li].approach_paths[0];
-                let key = (graph.paths[p as usize].road_id, graph.paths[p as usize].lane_id < 0);
+                let key = (
+                    graph.paths[p as usize].road_id,
+                    graph.paths[p as usize].lane_id < 0,
+                );
                 let k = keys.iter().position(|&x| x == key).unwrap_or_else(|| {
                     keys.push(key);
                     keys.len() - 1
@@ -251,4 +257,3 @@ fn across(e: &[f64; 4], width: f64) -> [[f64; 3]; 2] {
         [e[0] - s * h, e[1] + c * h, e[2]],
     ]
 }
-

@@ -154,8 +154,12 @@ fn paths_conflict(graph: &LaneGraph, a: u32, b: u32) -> bool {
     let same_start = (sa[0] - sb[0]).hypot(sa[1] - sb[1]) < 0.5;
     for i in 0..pa.points.len() - 1 {
         for j in 0..pb.points.len() - 1 {
-            if let Some(p) = seg_intersection(pa.points[i], pa.points[i + 1], pb.points[j], pb.points[j + 1])
-            {
+            if let Some(p) = seg_intersection(
+                pa.points[i],
+                pa.points[i + 1],
+                pb.points[j],
+                pb.points[j + 1],
+            ) {
                 if same_start && (p[0] - sa[0]).hypot(p[1] - sa[1]) < 1.5 {
                     continue;
                 }
@@ -164,7 +168,10 @@ fn paths_conflict(graph: &LaneGraph, a: u32, b: u32) -> bool {
         }
     }
     // Lanes that end at the same point merge: a conflict too.
-    let (ea, eb) = (pa.points[pa.points.len() - 1], pb.points[pb.points.len() - 1]);
+    let (ea, eb) = (
+        pa.points[pa.points.len() - 1],
+        pb.points[pb.points.len() - 1],
+    );
     (ea[0] - eb[0]).hypot(ea[1] - eb[1]) < 0.5
 }
 
@@ -187,7 +194,8 @@ fn idm(v: f64, v0: f64, gap: Option<(f64, f64)>) -> f64 {
     let free = 1.0 - (v / v0.max(0.1)).powi(4);
     let inter = match gap {
         Some((g, vl)) => {
-            let s_star = IDM_S0 + (v * IDM_T + v * (v - vl) / (2.0 * (IDM_A * IDM_B).sqrt())).max(0.0);
+            let s_star =
+                IDM_S0 + (v * IDM_T + v * (v - vl) / (2.0 * (IDM_A * IDM_B).sqrt())).max(0.0);
             (s_star / g.max(0.1)).powi(2)
         }
         None => 0.0,
@@ -306,7 +314,11 @@ pub fn update_vehicle(
                 }
             }
             if let Some(o) = best {
-                constrain(base + o.d - o.half_length - hl, o.speed_mps, Reason::Leader(o.who));
+                constrain(
+                    base + o.d - o.half_length - hl,
+                    o.speed_mps,
+                    Reason::Leader(o.who),
+                );
                 found_leader = true;
             }
         }
@@ -330,7 +342,8 @@ pub fn update_vehicle(
                     constrain(to_line.max(0.1), 0.0, Reason::RedLight);
                 }
             }
-            if ctx.signals.stop_of_approach[path as usize].is_some() && me.stopped_for != Some(path) {
+            if ctx.signals.stop_of_approach[path as usize].is_some() && me.stopped_for != Some(path)
+            {
                 constrain((to_line + 0.5).max(0.1), 0.0, Reason::StopSign);
                 if to_line < 4.0 && v < 0.1 {
                     me.stop_wait_s += ctx.dt;
@@ -376,9 +389,9 @@ pub fn update_vehicle(
     let v_new = (v + acc * ctx.dt).max(0.0);
     let step = 0.5 * (v + v_new) * ctx.dt;
     // Saved only near the ego, where the move may have to be undone.
-    let near_ego = ctx.ego.is_some_and(|e| {
-        (e.obb.cx - me.pose[0]).hypot(e.obb.cy - me.pose[1]) < 20.0
-    });
+    let near_ego = ctx
+        .ego
+        .is_some_and(|e| (e.obb.cx - me.pose[0]).hypot(e.obb.cy - me.pose[1]) < 20.0);
     let old = near_ego.then(|| (me.path, me.d, me.seg, me.pose, me.plan.clone()));
     me.d += step;
     me.speed_mps = v_new;

@@ -1,9 +1,9 @@
 //! Pedestrians: they walk along sidewalk polylines and, where a sidewalk ends (at junctions,
 //! where CARLA's crosswalks are), cross the road in a straight line to another sidewalk.
 
+use crate::blueprints::WALKER_EXTENT;
 use crate::geom::Obb;
 use crate::lanes::LaneGraph;
-use crate::blueprints::WALKER_EXTENT;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
@@ -48,7 +48,13 @@ pub struct Walker {
 
 impl Walker {
     pub fn obb(&self) -> Obb {
-        Obb::new(self.pose[0], self.pose[1], self.pose[3], WALKER_EXTENT[0], WALKER_EXTENT[1])
+        Obb::new(
+            self.pose[0],
+            self.pose[1],
+            self.pose[3],
+            WALKER_EXTENT[0],
+            WALKER_EXTENT[1],
+        )
     }
     pub fn is_crossing(&self) -> bool {
         matches!(self.mode, WalkerMode::Crossing { .. })
@@ -85,7 +91,12 @@ pub fn place(graph: &LaneGraph, w: &mut Walker) {
     w.seg = seg;
     let (s, c) = yaw.to_radians().sin_cos();
     let heading = if w.dir > 0.0 { yaw } else { yaw + 180.0 };
-    w.pose = [pt[0] - s * w.offset, pt[1] + c * w.offset, pt[2], crate::ego::wrap_deg(heading)];
+    w.pose = [
+        pt[0] - s * w.offset,
+        pt[1] + c * w.offset,
+        pt[2],
+        crate::ego::wrap_deg(heading),
+    ];
     let (hs, hc) = heading.to_radians().sin_cos();
     w.velocity = [w.speed_mps * hc, w.speed_mps * hs];
 }
@@ -104,7 +115,11 @@ pub fn update_walker(
             w.velocity = [0.0, 0.0];
             return t_s - since_s < DOWN_S;
         }
-        WalkerMode::Crossing { from, to, travelled } => {
+        WalkerMode::Crossing {
+            from,
+            to,
+            travelled,
+        } => {
             let len = (to[0] - from[0]).hypot(to[1] - from[1]);
             let t = travelled + w.speed_mps * dt;
             if t >= len {
@@ -121,7 +136,11 @@ pub fn update_walker(
                 yaw.to_degrees(),
             ];
             w.velocity = [w.speed_mps * yaw.cos(), w.speed_mps * yaw.sin()];
-            w.mode = WalkerMode::Crossing { from, to, travelled: t };
+            w.mode = WalkerMode::Crossing {
+                from,
+                to,
+                travelled: t,
+            };
             return true;
         }
         WalkerMode::Sidewalk => {}
@@ -141,7 +160,11 @@ pub fn update_walker(
             let q = sidewalks[rng.gen_range(0..sidewalks.len())];
             w.path = q;
             let ql = graph.paths[q as usize].length;
-            w.d = if w.dir > 0.0 { over.min(ql) } else { (ql - over).max(0.0) };
+            w.d = if w.dir > 0.0 {
+                over.min(ql)
+            } else {
+                (ql - over).max(0.0)
+            };
             w.seg = if w.dir > 0.0 { 0 } else { usize::MAX };
         } else {
             w.d = w.d.clamp(0.0, len);
@@ -156,7 +179,12 @@ pub fn update_walker(
     true
 }
 
-fn start_crossing(graph: &LaneGraph, slots: &SidewalkSlots, w: &mut Walker, rng: &mut ChaCha8Rng) -> bool {
+fn start_crossing(
+    graph: &LaneGraph,
+    slots: &SidewalkSlots,
+    w: &mut Walker,
+    rng: &mut ChaCha8Rng,
+) -> bool {
     place(graph, w);
     let (x, y) = (w.pose[0], w.pose[1]);
     let road = graph.paths[w.path as usize].road_id;
@@ -181,6 +209,10 @@ fn start_crossing(graph: &LaneGraph, slots: &SidewalkSlots, w: &mut Walker, rng:
     w.seg = seg;
     let (s, c) = yaw.to_radians().sin_cos();
     let to = [pt[0] - s * w.offset, pt[1] + c * w.offset, pt[2]];
-    w.mode = WalkerMode::Crossing { from, to, travelled: 0.0 };
+    w.mode = WalkerMode::Crossing {
+        from,
+        to,
+        travelled: 0.0,
+    };
     true
 }

@@ -1,12 +1,16 @@
 //! The world: a fixed 20 Hz step of the ego, background vehicles, pedestrians, traffic
 //! lights and static props, with ego collision detection. Seeded and deterministic.
 
-use crate::blueprints::{LIGHT_POLE_EXTENT, LIGHT_POLE_TYPE, PROPS, VEHICLES, WALKER_EXTENT, WALKER_IDS};
+use crate::blueprints::{
+    LIGHT_POLE_EXTENT, LIGHT_POLE_TYPE, PROPS, VEHICLES, WALKER_EXTENT, WALKER_IDS,
+};
 use crate::ego::{Control, EgoState, VehicleParams};
 use crate::geom::Obb;
 use crate::lanes::{LaneGraph, LanePosition};
 use crate::signals::Signals;
-use crate::traffic::{self, Advance, Conflicts, CrossingWalker, EgoView, Occupancy, Occupant, Vehicle, EGO_SLOT};
+use crate::traffic::{
+    self, Advance, Conflicts, CrossingWalker, EgoView, Occupancy, Occupant, Vehicle, EGO_SLOT,
+};
 use crate::walkers::{self, SidewalkSlots, Walker, WalkerMode};
 use priboot_map::{LaneType, Map, Transform};
 use priboot_snapshot::{ActorClass, ActorState, Pose, TrafficLightSnapshot, Vec3, WorldSnapshot};
@@ -251,7 +255,13 @@ impl World {
 
     fn locate_ego(&mut self) {
         let g = &self.ctx.graph;
-        self.ego_lane = g.locate(self.ego.x, self.ego.y, Some(self.ego.yaw_deg), LaneType::DRIVING, 4.0);
+        self.ego_lane = g.locate(
+            self.ego.x,
+            self.ego.y,
+            Some(self.ego.yaw_deg),
+            LaneType::DRIVING,
+            4.0,
+        );
         if let Some(lp) = self.ego_lane {
             let (pt, _, _) = g.path(lp.path).pose_at(lp.d, lp.seg);
             self.ego.z = pt[2];
@@ -263,7 +273,14 @@ impl World {
         self.crossing.clear();
         let mut respawn = Vec::new();
         for (i, w) in self.walkers.iter_mut().enumerate() {
-            if !walkers::update_walker(g, &self.ctx.sidewalk_slots, w, self.time_s, dt, &mut self.rng) {
+            if !walkers::update_walker(
+                g,
+                &self.ctx.sidewalk_slots,
+                w,
+                self.time_s,
+                dt,
+                &mut self.rng,
+            ) {
                 respawn.push(i);
             } else if w.is_crossing() {
                 self.crossing.push(CrossingWalker {
@@ -307,14 +324,27 @@ impl World {
             graph: g,
             signals: &self.signals,
             ego: Some(EgoView {
-                obb: Obb::new(self.ego.x, self.ego.y, self.ego.yaw_deg, self.cfg.ego.extent[0], self.cfg.ego.extent[1]),
+                obb: Obb::new(
+                    self.ego.x,
+                    self.ego.y,
+                    self.ego.yaw_deg,
+                    self.cfg.ego.extent[0],
+                    self.cfg.ego.extent[1],
+                ),
             }),
             walkers: &self.crossing,
             dt,
         };
         let mut dead = Vec::new();
         for (i, v) in self.vehicles.iter_mut().enumerate() {
-            let r = traffic::update_vehicle(&ctx, &mut self.occupancy, &mut self.conflicts, v, i as u32, &mut self.rng);
+            let r = traffic::update_vehicle(
+                &ctx,
+                &mut self.occupancy,
+                &mut self.conflicts,
+                v,
+                i as u32,
+                &mut self.rng,
+            );
             if r == Advance::DeadEnd {
                 dead.push(i);
             }
@@ -565,7 +595,12 @@ impl World {
         let n = self.vehicles.len() + self.walkers.len() + self.statics.len();
         snap.actors.truncate(n);
         let mut k = 0;
-        let mut put = |snap: &mut WorldSnapshot, id: u64, type_id: &str, pose: [f64; 4], ext: [f64; 3], vel: [f64; 2]| {
+        let mut put = |snap: &mut WorldSnapshot,
+                       id: u64,
+                       type_id: &str,
+                       pose: [f64; 4],
+                       ext: [f64; 3],
+                       vel: [f64; 2]| {
             let class = ActorClass::from_type_id(type_id).unwrap_or(ActorClass::StaticProp);
             let a = ActorState {
                 id,
@@ -599,10 +634,24 @@ impl World {
         for v in &self.vehicles {
             let (s, c) = v.pose[3].to_radians().sin_cos();
             let bp = &VEHICLES[v.blueprint];
-            put(snap, v.id, bp.type_id, v.pose, bp.extent, [v.speed_mps * c, v.speed_mps * s]);
+            put(
+                snap,
+                v.id,
+                bp.type_id,
+                v.pose,
+                bp.extent,
+                [v.speed_mps * c, v.speed_mps * s],
+            );
         }
         for w in &self.walkers {
-            put(snap, w.id, WALKER_IDS[w.blueprint], w.pose, WALKER_EXTENT, w.velocity);
+            put(
+                snap,
+                w.id,
+                WALKER_IDS[w.blueprint],
+                w.pose,
+                WALKER_EXTENT,
+                w.velocity,
+            );
         }
         for s in &self.statics {
             if s.type_id == LIGHT_POLE_TYPE {
