@@ -122,7 +122,7 @@ impl Scene {
     /// A straight stroke in canvas pixels: half width `hw`, extended by `cap` at both ends.
     fn stroke(&mut self, view: &View, layer: Layer, a: (f64, f64), b: (f64, f64), hw: f64, cap: f64) {
         let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-        let len = dx.hypot(dy);
+        let len = (dx * dx + dy * dy).sqrt();
         let (tx, ty) = if len > 1e-9 { (dx / len, dy / len) } else { (1.0, 0.0) };
         let (nx, ny) = (-ty * hw, tx * hw);
         let (a, b) = ((a.0 - tx * cap, a.1 - ty * cap), (b.0 + tx * cap, b.1 + ty * cap));
@@ -150,12 +150,14 @@ impl Scene {
         let e = (s.0 + ARROW_PX_PER_MPS * du, s.1 + ARROW_PX_PER_MPS * dv);
         let hw = 0.5 * thick;
         self.stroke(view, Layer::Arrows, s, e, hw, hw);
-        let len = (e.0 - s.0).hypot(e.1 - s.1);
+        let len = ((e.0 - s.0).powi(2) + (e.1 - s.1).powi(2)).sqrt();
         if len > 1e-6 {
-            let back = (s.1 - e.1).atan2(s.0 - e.0);
-            for turn in [std::f64::consts::FRAC_PI_4, -std::f64::consts::FRAC_PI_4] {
-                let p = (e.0 + tip * (back + turn).cos(), e.1 + tip * (back + turn).sin());
-                self.stroke(view, Layer::Arrows, e, p, hw, hw);
+            // The back direction turned by +-45 degrees.
+            let (bx, by) = ((s.0 - e.0) / len, (s.1 - e.1) / len);
+            let h = std::f64::consts::FRAC_1_SQRT_2;
+            for sg in [1.0, -1.0] {
+                let (dx, dy) = (h * (bx - sg * by), h * (sg * bx + by));
+                self.stroke(view, Layer::Arrows, e, (e.0 + tip * dx, e.1 + tip * dy), hw, hw);
             }
         }
     }
