@@ -260,3 +260,29 @@ fn every_cut_and_every_flipped_byte_gives_a_prefix_and_an_error() {
         assert_eq!(got, fs[..got.len()], "flip at {at}");
     }
 }
+
+#[test]
+fn bytes_after_the_last_record_of_a_block_are_an_error() {
+    let (h, fs) = frames(2, 1);
+    let good = write(&h, &fs);
+    let starts = block_offsets(&good);
+    let block = &good[starts[0]..good.len() - 16];
+    let raw_len = u32::from_le_bytes(block[8..12].try_into().unwrap()) as usize;
+    let mut raw = zstd::bulk::decompress(&block[20..], raw_len).unwrap();
+    raw.push(0xc0); // msgpack nil
+    let comp = zstd::bulk::compress(&raw, 3).unwrap();
+    let mut bytes = good[..starts[0]].to_vec();
+    bytes.extend_from_slice(b"DLBK");
+    bytes.extend_from_slice(&2u32.to_le_bytes());
+    bytes.extend_from_slice(&(raw.len() as u32).to_le_bytes());
+    bytes.extend_from_slice(&(comp.len() as u32).to_le_bytes());
+    bytes.extend_from_slice(&crc32fast::hash(&comp).to_le_bytes());
+    bytes.extend_from_slice(&comp);
+    let (got, err) = read(&bytes);
+    assert_eq!(got, fs);
+    let err = err.unwrap().to_string();
+    assert!(
+        err.contains("bytes after the last of its 2 frame records"),
+        "{err}"
+    );
+}
