@@ -14,7 +14,10 @@ use priboot_bev::{demo, BevConfig, BevRenderer, Preset, RgbImage, FULL_COLS, FUL
 use priboot_map::Map;
 use priboot_snapshot::WorldSnapshot;
 
-const MAP: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/maps/Town10HD.xodr");
+const MAP: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../../shared/data/maps/Town10HD.xodr"
+);
 
 /// Nanoseconds this thread has run on a CPU (`/proc/thread-self/schedstat`, field 1): the
 /// VM's 2 cores are shared, so wall time includes other processes' slices; this does not.
@@ -47,7 +50,11 @@ fn time(frames: &[WorldSnapshot], reps: usize, mut f: impl FnMut(&WorldSnapshot)
     (wall[wall.len() / 2], cpu[cpu.len() / 2])
 }
 
-fn tiny_skia_frame(polys: &[(priboot_bev::Layer, bool, Vec<[f32; 2]>)], pixmap: &mut tiny_skia::Pixmap, palette: &priboot_bev::Palette) {
+fn tiny_skia_frame(
+    polys: &[(priboot_bev::Layer, bool, Vec<[f32; 2]>)],
+    pixmap: &mut tiny_skia::Pixmap,
+    palette: &priboot_bev::Palette,
+) {
     pixmap.fill(tiny_skia::Color::BLACK);
     let mut paint = tiny_skia::Paint {
         anti_alias: false,
@@ -66,7 +73,13 @@ fn tiny_skia_frame(polys: &[(priboot_bev::Layer, bool, Vec<[f32; 2]>)], pixmap: 
         }
         pb.close();
         if let Some(path) = pb.finish() {
-            pixmap.fill_path(&path, &paint, tiny_skia::FillRule::Winding, tiny_skia::Transform::identity(), None);
+            pixmap.fill_path(
+                &path,
+                &paint,
+                tiny_skia::FillRule::Winding,
+                tiny_skia::Transform::identity(),
+                None,
+            );
         }
     }
 }
@@ -111,11 +124,16 @@ fn main() {
             let e = per.entry(*l).or_insert((0usize, 0usize, 0f32));
             e.0 += 1;
             e.1 += p.len();
-            let (y0, y1) = p.iter().fold((f32::MAX, f32::MIN), |a, q| (a.0.min(q[1]), a.1.max(q[1])));
+            let (y0, y1) = p
+                .iter()
+                .fold((f32::MAX, f32::MIN), |a, q| (a.0.min(q[1]), a.1.max(q[1])));
             e.2 += (y1 - y0) * p.len() as f32 * 0.5;
         }
         println!("{per:?}");
-        println!("network input direct: wall {:.3} ms, CPU {:.3} ms", t.0, t.1);
+        println!(
+            "network input direct: wall {:.3} ms, CPU {:.3} ms",
+            t.0, t.1
+        );
         return;
     }
     let full = time(&frames, reps, |s| {
@@ -146,17 +164,34 @@ fn main() {
     for s in &frames {
         let a = bev.render_network_input(s);
         let b = bev.render_network_input_via_resize(s);
-        mad += a.iter().zip(&b).map(|(p, q)| (p - q).abs() as f64).sum::<f64>() / a.len() as f64;
+        mad += a
+            .iter()
+            .zip(&b)
+            .map(|(p, q)| (p - q).abs() as f64)
+            .sum::<f64>()
+            / a.len() as f64;
     }
     mad /= frames.len() as f64;
-    println!("{:<58} {:>10} {:>10}", "per frame (ms)", "wall med", "CPU med");
+    println!(
+        "{:<58} {:>10} {:>10}",
+        "per frame (ms)", "wall med", "CPU med"
+    );
     let row = |name: &str, (m, a): (f64, f64)| println!("{name:<58} {m:>10.3} {a:>10.3}");
-    row("full 1000x800 RGB, all layers (ours)            [<= 2 ms]", full);
+    row(
+        "full 1000x800 RGB, all layers (ours)            [<= 2 ms]",
+        full,
+    );
     row("full 1000x800 14 masks (ours)", masks);
     row("full 1000x800 RGB, same polygons with tiny-skia", skia);
-    row("network input 3x224x224, direct (ours)        [<= 0.3 ms]", direct);
+    row(
+        "network input 3x224x224, direct (ours)        [<= 0.3 ms]",
+        direct,
+    );
     row("network input via full RGB + area resize + crop", resize);
     row("mask tensor 14x224x224, direct (ours)", masks_net);
     // ImageNet std ~0.226: x255x0.226 converts back to 8-bit RGB levels.
-    println!("direct vs resize network input: mean abs diff {mad:.4} normalised (~{:.2} of 255)", mad * 255.0 * 0.226);
+    println!(
+        "direct vs resize network input: mean abs diff {mad:.4} normalised (~{:.2} of 255)",
+        mad * 255.0 * 0.226
+    );
 }

@@ -10,15 +10,25 @@ fn main() {
     let map = Map::from_file(&args[1]).expect("map");
     let out = std::path::PathBuf::from(&args[2]);
     std::fs::create_dir_all(&out).unwrap();
-    let preset = args.get(3).and_then(|p| Preset::parse(p)).unwrap_or(Preset::Faithful);
+    let preset = args
+        .get(3)
+        .and_then(|p| Preset::parse(p))
+        .unwrap_or(Preset::Faithful);
     let nth: usize = args.get(4).and_then(|s| s.parse().ok()).unwrap_or(0);
     let ego = demo::junction_approaches(&map)[nth];
     let snap = demo::scene(&map, &ego, 30);
     let t = std::time::Instant::now();
     let mut bev = BevRenderer::new(&map, BevConfig::new(preset));
-    println!("static layers: {:?} in {:.2?}", bev.static_layers().counts(), t.elapsed());
+    println!(
+        "static layers: {:?} in {:.2?}",
+        bev.static_layers().counts(),
+        t.elapsed()
+    );
     let p = snap.ego.pose;
-    println!("ego at {:.2},{:.2},{:.2}", p.location.x, p.location.y, p.yaw_deg);
+    println!(
+        "ego at {:.2},{:.2},{:.2}",
+        p.location.x, p.location.y, p.yaw_deg
+    );
     let full = bev.render_rgb(&snap);
     full.save_png(&out.join("full.png")).unwrap();
     let direct = bev.render_network_rgb(&snap);
@@ -33,6 +43,12 @@ fn main() {
         }
     }
     crop.save_png(&out.join("net_resize.png")).unwrap();
-    let mad: f64 = direct.data.iter().zip(&crop.data).map(|(a, b)| (*a as f64 - *b as f64).abs()).sum::<f64>() / direct.data.len() as f64;
+    let mad: f64 = direct
+        .data
+        .iter()
+        .zip(&crop.data)
+        .map(|(a, b)| (*a as f64 - *b as f64).abs())
+        .sum::<f64>()
+        / direct.data.len() as f64;
     println!("direct vs resize (8-bit RGB of the 224 crop): mean abs diff {mad:.3}");
 }

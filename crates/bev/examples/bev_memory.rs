@@ -5,7 +5,9 @@
 //! 10 m/s at 20 Hz), each frame rendered as the full RGB and the network input, with a
 //! 150-point route ahead. Prints VmHWM (peak RSS) from /proc/self/status after each phase.
 
-use priboot_bev::{BevConfig, BevRenderer, Preset, RgbImage, StaticLayers, FULL_COLS, FULL_ROWS, NET};
+use priboot_bev::{
+    BevConfig, BevRenderer, Preset, RgbImage, StaticLayers, FULL_COLS, FULL_ROWS, NET,
+};
 use priboot_map::{LaneType, Map, Waypoint};
 use priboot_snapshot::{ActorClass, ActorState, Pose, Vec3, WorldSnapshot};
 use rand::{Rng, SeedableRng};
@@ -32,8 +34,12 @@ fn main() {
     let frames: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(10_000);
     let t = std::time::Instant::now();
     let map = {
-        let text = priboot_towngen::generate_town(&priboot_towngen::TownSpec::new(size_m, 1)).expect("town");
-        println!("town {size_m} m: {:.1} MB of OpenDRIVE text", text.len() as f64 / 1e6);
+        let text = priboot_towngen::generate_town(&priboot_towngen::TownSpec::new(size_m, 1))
+            .expect("town");
+        println!(
+            "town {size_m} m: {:.1} MB of OpenDRIVE text",
+            text.len() as f64 / 1e6
+        );
         Map::from_xodr_str("town", &text).expect("map")
     };
     println!(
@@ -89,7 +95,12 @@ fn main() {
         }
         for k in 0..per_drive.min(path.len().saturating_sub(1)) {
             let p = path[k].transform;
-            let route: Vec<Vec3> = path[k..].iter().step_by(2).take(150).map(|w| w.location().into()).collect();
+            let route: Vec<Vec3> = path[k..]
+                .iter()
+                .step_by(2)
+                .take(150)
+                .map(|w| w.location().into())
+                .collect();
             let snap = WorldSnapshot {
                 frame: rendered as u64,
                 time_s: rendered as f64 * 0.05,
@@ -99,7 +110,11 @@ fn main() {
                     type_id: "vehicle.lincoln.mkz_2020".into(),
                     pose: Pose::from(p),
                     extent: Vec3::new(2.44, 1.06, 0.76),
-                    velocity: Vec3::new(10.0 * p.rotation.yaw.to_radians().cos(), 10.0 * p.rotation.yaw.to_radians().sin(), 0.0),
+                    velocity: Vec3::new(
+                        10.0 * p.rotation.yaw.to_radians().cos(),
+                        10.0 * p.rotation.yaw.to_radians().sin(),
+                        0.0,
+                    ),
                 },
                 actors: Vec::new(),
                 traffic_lights: Vec::new(),

@@ -87,6 +87,13 @@ impl CoverageAccumulator {
     /// their area still counts for the pixels inside.
     fn add_edge_clipped(&mut self, a: [f32; 2], b: [f32; 2], sign: f32) {
         let w = self.cols as f32;
+        if a[0] >= 0.0 && a[0] <= w && b[0] >= 0.0 && b[0] <= w {
+            self.add_line(a, b, sign); // the common case: inside
+            return;
+        }
+        if (a[1] < 0.0 && b[1] < 0.0) || (a[1] >= self.rows as f32 && b[1] >= self.rows as f32) {
+            return; // above or below the grid: no row to touch
+        }
         let mut cuts = [0.0f32, 1.0, 1.0, 1.0];
         let mut k = 1;
         for xc in [0.0, w] {
@@ -102,7 +109,10 @@ impl CoverageAccumulator {
         }
         let at = |t: f32| [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t];
         for i in 0..k {
-            let (p, q) = (if i == 0 { a } else { at(cuts[i]) }, if i + 1 == k { b } else { at(cuts[i + 1]) });
+            let (p, q) = (
+                if i == 0 { a } else { at(cuts[i]) },
+                if i + 1 == k { b } else { at(cuts[i + 1]) },
+            );
             let p = [p[0].clamp(0.0, w), p[1]];
             let q = [q[0].clamp(0.0, w), q[1]];
             self.add_line(p, q, sign);
@@ -115,7 +125,11 @@ impl CoverageAccumulator {
         if p[1] == q[1] {
             return;
         }
-        let (dir, p, q) = if p[1] < q[1] { (sign, p, q) } else { (-sign, q, p) };
+        let (dir, p, q) = if p[1] < q[1] {
+            (sign, p, q)
+        } else {
+            (-sign, q, p)
+        };
         let dxdy = (q[0] - p[0]) / (q[1] - p[1]);
         let r0 = floor_pos(p[1].max(0.0)) as usize;
         let r1 = ceil_pos(q[1].clamp(0.0, self.rows as f32)) as usize;
@@ -234,7 +248,11 @@ mod tests {
 
     #[test]
     fn axis_aligned_rectangle_has_exact_fractional_edges() {
-        let out = render(&[&[[1.25, 2.0], [3.5, 2.0], [3.5, 4.0], [1.25, 4.0]]], 10, 10);
+        let out = render(
+            &[&[[1.25, 2.0], [3.5, 2.0], [3.5, 4.0], [1.25, 4.0]]],
+            10,
+            10,
+        );
         assert!((out.iter().sum::<f32>() - 4.5).abs() < 1e-4);
         assert!((out[2 * 10 + 1] - 0.75).abs() < 1e-5);
         assert!((out[2 * 10 + 2] - 1.0).abs() < 1e-5);
@@ -264,16 +282,28 @@ mod tests {
         // Overlap: a second box over a's right edge (union area 3.3*4 + 1.7*2).
         let c = [[2.0, 2.0], [6.0, 2.0], [6.0, 4.0], [2.0, 4.0]];
         let out = render(&[&a, &c], 10, 10);
-        assert!((out.iter().sum::<f32>() - 16.6).abs() < 1e-3, "{}", out.iter().sum::<f32>());
+        assert!(
+            (out.iter().sum::<f32>() - 16.6).abs() < 1e-3,
+            "{}",
+            out.iter().sum::<f32>()
+        );
     }
 
     #[test]
     fn clipped_shapes_keep_the_visible_part() {
         // A square half outside on every side: the whole 10x10 grid covered.
-        let out = render(&[&[[-5.0, -5.0], [15.0, -5.0], [15.0, 15.0], [-5.0, 15.0]]], 10, 10);
+        let out = render(
+            &[&[[-5.0, -5.0], [15.0, -5.0], [15.0, 15.0], [-5.0, 15.0]]],
+            10,
+            10,
+        );
         assert!(out.iter().all(|&v| (v - 1.0).abs() < 1e-5));
         // A diagonal band crossing the left border: visible area of the triangle x>=0.
         let out = render(&[&[[-4.0, 0.0], [4.0, 8.0], [-4.0, 8.0]]], 10, 10);
-        assert!((out.iter().sum::<f32>() - 8.0).abs() < 1e-3, "{}", out.iter().sum::<f32>());
+        assert!(
+            (out.iter().sum::<f32>() - 8.0).abs() < 1e-3,
+            "{}",
+            out.iter().sum::<f32>()
+        );
     }
 }

@@ -29,18 +29,36 @@ impl RgbImage {
     }
 
     pub fn save_png(&self, path: &Path) -> Result<(), BevError> {
-        write_png(path, self.width, self.height, png::ColorType::Rgb, &self.data)
+        write_png(
+            path,
+            self.width,
+            self.height,
+            png::ColorType::Rgb,
+            &self.data,
+        )
     }
 }
 
 /// Writes an 8-bit PNG (RGB or grayscale).
-pub fn write_png(path: &Path, width: usize, height: usize, color: png::ColorType, data: &[u8]) -> Result<(), BevError> {
+pub fn write_png(
+    path: &Path,
+    width: usize,
+    height: usize,
+    color: png::ColorType,
+    data: &[u8],
+) -> Result<(), BevError> {
     let file = path.display().to_string();
-    let f = File::create(path).map_err(|source| BevError::Io { file: file.clone(), source })?;
+    let f = File::create(path).map_err(|source| BevError::Io {
+        file: file.clone(),
+        source,
+    })?;
     let mut enc = png::Encoder::new(BufWriter::new(f), width as u32, height as u32);
     enc.set_color(color);
     enc.set_depth(png::BitDepth::Eight);
-    let err = |e: png::EncodingError| BevError::Png { file: file.clone(), message: e.to_string() };
+    let err = |e: png::EncodingError| BevError::Png {
+        file: file.clone(),
+        message: e.to_string(),
+    };
     let mut w = enc.write_header().map_err(err)?;
     w.write_image_data(data).map_err(err)?;
     w.finish().map_err(err)?;

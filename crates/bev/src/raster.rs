@@ -31,7 +31,13 @@ impl Rasterizer {
     /// Walks the polygon's scanlines: `sub` sample lines per pixel row at
     /// `y = row + (k + 0.5) / sub`, rows clipped to `0..rows`. For each row with coverage it
     /// calls `row_fn(row, spans)` with the covered x intervals of all its sample lines.
-    fn scan(&mut self, pts: &[[f32; 2]], rows: usize, sub: usize, mut row_fn: impl FnMut(usize, &[(f32, f32)])) {
+    fn scan(
+        &mut self,
+        pts: &[[f32; 2]],
+        rows: usize,
+        sub: usize,
+        mut row_fn: impl FnMut(usize, &[(f32, f32)]),
+    ) {
         let n = pts.len();
         if n < 3 {
             return;
@@ -56,7 +62,10 @@ impl Rasterizer {
             });
         }
         // (NaN coordinates fail these comparisons and are skipped too.)
-        if self.edges.is_empty() || ymax.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) || ymin.partial_cmp(&(rows as f32)) != Some(std::cmp::Ordering::Less) {
+        if self.edges.is_empty()
+            || ymax.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)
+            || ymin.partial_cmp(&(rows as f32)) != Some(std::cmp::Ordering::Less)
+        {
             return;
         }
         self.edges.sort_unstable_by(|a, b| a.y0.total_cmp(&b.y0));
@@ -112,7 +121,14 @@ impl Rasterizer {
     }
 
     /// Painter's fill: writes `value` into every pixel whose centre lies in the polygon.
-    pub fn fill_value(&mut self, pts: &[[f32; 2]], buf: &mut [u8], cols: usize, rows: usize, value: u8) {
+    pub fn fill_value(
+        &mut self,
+        pts: &[[f32; 2]],
+        buf: &mut [u8],
+        cols: usize,
+        rows: usize,
+        value: u8,
+    ) {
         self.scan(pts, rows, 1, |row, spans| {
             let line = &mut buf[row * cols..(row + 1) * cols];
             for &(x0, x1) in spans {
@@ -127,7 +143,15 @@ impl Rasterizer {
 
     /// Binary fill: sets (or, with `erase`, clears) `bit` in every pixel whose centre lies in
     /// the polygon. `buf` is `rows x cols`, row-major.
-    pub fn fill_bits(&mut self, pts: &[[f32; 2]], buf: &mut [u16], cols: usize, rows: usize, bit: u16, erase: bool) {
+    pub fn fill_bits(
+        &mut self,
+        pts: &[[f32; 2]],
+        buf: &mut [u16],
+        cols: usize,
+        rows: usize,
+        bit: u16,
+        erase: bool,
+    ) {
         self.scan(pts, rows, 1, |row, spans| {
             let line = &mut buf[row * cols..(row + 1) * cols];
             for &(x0, x1) in spans {
@@ -159,7 +183,14 @@ mod tests {
     fn axis_aligned_square_covers_exactly_its_pixels() {
         let mut r = Rasterizer::new();
         let mut buf = vec![0u16; 20 * 20];
-        r.fill_bits(&[[2.0, 3.0], [7.0, 3.0], [7.0, 10.0], [2.0, 10.0]], &mut buf, 20, 20, 1, false);
+        r.fill_bits(
+            &[[2.0, 3.0], [7.0, 3.0], [7.0, 10.0], [2.0, 10.0]],
+            &mut buf,
+            20,
+            20,
+            1,
+            false,
+        );
         assert_eq!(count(&buf), 5 * 7);
         assert_eq!(buf[3 * 20 + 2], 1);
         assert_eq!(buf[9 * 20 + 6], 1);
@@ -184,7 +215,14 @@ mod tests {
     fn clipping_outside_is_safe() {
         let mut r = Rasterizer::new();
         let mut buf = vec![0u16; 10 * 10];
-        r.fill_bits(&[[-50.0, -50.0], [50.0, -50.0], [50.0, 50.0], [-50.0, 50.0]], &mut buf, 10, 10, 1, false);
+        r.fill_bits(
+            &[[-50.0, -50.0], [50.0, -50.0], [50.0, 50.0], [-50.0, 50.0]],
+            &mut buf,
+            10,
+            10,
+            1,
+            false,
+        );
         assert_eq!(count(&buf), 100);
     }
 }

@@ -7,9 +7,9 @@ use priboot_map::Map;
 use priboot_snapshot::WorldSnapshot;
 
 use crate::config::BevConfig;
+use crate::coverage::CoverageAccumulator;
 use crate::image::RgbImage;
 use crate::layers::{Layer, LAYER_COUNT};
-use crate::coverage::CoverageAccumulator;
 use crate::raster::Rasterizer;
 use crate::resize::{area_resize, normalize_crop, IMAGENET_MEAN, IMAGENET_STD};
 use crate::scene::Scene;
@@ -85,32 +85,53 @@ impl BevRenderer {
     /// Rasterises every layer of the full 1000x800 frame into `self.bits`.
     fn draw_bits(&mut self, snap: &WorldSnapshot) {
         let view = Self::view(snap, Grid::full());
-        self.scene.build(&self.statics, snap, &view, &self.config.rules);
+        self.scene
+            .build(&self.statics, snap, &view, &self.config.rules);
         let n = FULL_ROWS * FULL_COLS;
         self.bits.clear();
         self.bits.resize(n, 0);
         for sh in &self.scene.shapes {
             let pts = &self.scene.pts[sh.start as usize..(sh.start + sh.len) as usize];
-            self.raster
-                .fill_bits(pts, &mut self.bits, FULL_COLS, FULL_ROWS, sh.layer.bit(), sh.erase);
+            self.raster.fill_bits(
+                pts,
+                &mut self.bits,
+                FULL_COLS,
+                FULL_ROWS,
+                sh.layer.bit(),
+                sh.erase,
+            );
         }
     }
 
     /// The full frame's polygons (layer, erase, full-image pixel vertices) in draw order; for
     /// benchmarking other rasterisers on the same geometry.
     #[doc(hidden)]
-    pub fn full_frame_polygons(&mut self, snap: &WorldSnapshot) -> Vec<(Layer, bool, Vec<[f32; 2]>)> {
+    pub fn full_frame_polygons(
+        &mut self,
+        snap: &WorldSnapshot,
+    ) -> Vec<(Layer, bool, Vec<[f32; 2]>)> {
         self.frame_polygons(snap, Grid::full())
     }
 
     #[doc(hidden)]
-    pub fn frame_polygons(&mut self, snap: &WorldSnapshot, grid: Grid) -> Vec<(Layer, bool, Vec<[f32; 2]>)> {
+    pub fn frame_polygons(
+        &mut self,
+        snap: &WorldSnapshot,
+        grid: Grid,
+    ) -> Vec<(Layer, bool, Vec<[f32; 2]>)> {
         let view = Self::view(snap, grid);
-        self.scene.build(&self.statics, snap, &view, &self.config.rules);
+        self.scene
+            .build(&self.statics, snap, &view, &self.config.rules);
         self.scene
             .shapes
             .iter()
-            .map(|sh| (sh.layer, sh.erase, self.scene.pts[sh.start as usize..(sh.start + sh.len) as usize].to_vec()))
+            .map(|sh| {
+                (
+                    sh.layer,
+                    sh.erase,
+                    self.scene.pts[sh.start as usize..(sh.start + sh.len) as usize].to_vec(),
+                )
+            })
             .collect()
     }
 
@@ -133,9 +154,13 @@ impl BevRenderer {
 
     /// As [`Self::render_rgb`], into an existing 800x1000 image.
     pub fn render_rgb_into(&mut self, snap: &WorldSnapshot, img: &mut RgbImage) {
-        assert!(img.width == FULL_COLS && img.height == FULL_ROWS, "full BEV is 800x1000");
+        assert!(
+            img.width == FULL_COLS && img.height == FULL_ROWS,
+            "full BEV is 800x1000"
+        );
         let view = Self::view(snap, Grid::full());
-        self.scene.build(&self.statics, snap, &view, &self.config.rules);
+        self.scene
+            .build(&self.statics, snap, &view, &self.config.rules);
         // Shapes come in layer order, so painting layer index + 1 leaves the top-most layer
         // (the erase of the hero only matters for the vehicle mask: the ego covers it).
         self.top.clear();
@@ -173,9 +198,17 @@ impl BevRenderer {
     ///
     /// `dst` (planar 3x224x224) receives `value * scale[ch] + offset[ch]`: compositing is a
     /// convex combination, so it can run directly on ImageNet-normalised values.
-    fn draw_network(&mut self, snap: &WorldSnapshot, dst: Option<&mut [f32]>, scale: [f32; 3], offset: [f32; 3], mut masks: Option<&mut [f32]>) {
+    fn draw_network(
+        &mut self,
+        snap: &WorldSnapshot,
+        dst: Option<&mut [f32]>,
+        scale: [f32; 3],
+        offset: [f32; 3],
+        mut masks: Option<&mut [f32]>,
+    ) {
         let view = Self::view(snap, Grid::network());
-        self.scene.build(&self.statics, snap, &view, &self.config.rules);
+        self.scene
+            .build(&self.statics, snap, &view, &self.config.rules);
         let n = NET * NET;
         let dst = match dst {
             Some(d) => d,
@@ -199,8 +232,9 @@ impl BevRenderer {
                 i += 1;
                 if !sh.erase {
                     // The hero erase only clears the full-size vehicle mask.
-                    self.acc
-                        .add_polygon(&self.scene.pts[sh.start as usize..(sh.start + sh.len) as usize]);
+                    self.acc.add_polygon(
+                        &self.scene.pts[sh.start as usize..(sh.start + sh.len) as usize],
+                    );
                 }
             }
             let c8 = self.config.rules.palette.color(layer);

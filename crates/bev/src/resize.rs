@@ -71,7 +71,10 @@ pub fn area_resize(img: &RgbImage, out_w: usize, out_h: usize) -> RgbImage {
                     acc[c] += wt * p[c];
                 }
             }
-            for (o, a) in out.data[(y * out_w + x) * 3..(y * out_w + x) * 3 + 3].iter_mut().zip(acc) {
+            for (o, a) in out.data[(y * out_w + x) * 3..(y * out_w + x) * 3 + 3]
+                .iter_mut()
+                .zip(acc)
+            {
                 *o = a.round_ties_even().clamp(0.0, 255.0) as u8;
             }
         }

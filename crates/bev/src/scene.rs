@@ -66,7 +66,12 @@ impl Scene {
     fn finish(&mut self, view: &View, layer: Layer, erase: bool, start: usize) {
         let pts = &self.pts[start..];
         let (cols, rows) = (view.grid.cols as f32, view.grid.rows as f32);
-        let (mut x0, mut y0, mut x1, mut y1) = (f32::INFINITY, f32::INFINITY, f32::NEG_INFINITY, f32::NEG_INFINITY);
+        let (mut x0, mut y0, mut x1, mut y1) = (
+            f32::INFINITY,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NEG_INFINITY,
+        );
         for p in pts {
             x0 = x0.min(p[0]);
             x1 = x1.max(p[0]);
@@ -85,7 +90,13 @@ impl Scene {
         });
     }
 
-    fn world_poly(&mut self, view: &View, layer: Layer, erase: bool, pts: impl Iterator<Item = (f64, f64)>) {
+    fn world_poly(
+        &mut self,
+        view: &View,
+        layer: Layer,
+        erase: bool,
+        pts: impl Iterator<Item = (f64, f64)>,
+    ) {
         let start = self.pts.len();
         self.pts.extend(pts.map(|(x, y)| view.world(x, y)));
         self.finish(view, layer, erase, start);
@@ -93,13 +104,28 @@ impl Scene {
 
     /// The actor's box from its transform (the bounding-box offset is ignored, as the
     /// original does), half sizes scaled by `scale` and at least `min_half`.
-    fn actor_box(&mut self, view: &View, layer: Layer, erase: bool, a: &ActorState, scale: f64, min_half: f64) {
+    fn actor_box(
+        &mut self,
+        view: &View,
+        layer: Layer,
+        erase: bool,
+        a: &ActorState,
+        scale: f64,
+        min_half: f64,
+    ) {
         let ex = (a.extent.x * scale).max(min_half);
         let ey = (a.extent.y * scale).max(min_half);
         let (s, c) = a.pose.yaw_deg.to_radians().sin_cos();
         let (x, y) = (a.pose.location.x, a.pose.location.y);
         let corners = [(ex, ey), (ex, -ey), (-ex, -ey), (-ex, ey)];
-        self.world_poly(view, layer, erase, corners.iter().map(|&(fx, fy)| (x + c * fx - s * fy, y + s * fx + c * fy)));
+        self.world_poly(
+            view,
+            layer,
+            erase,
+            corners
+                .iter()
+                .map(|&(fx, fy)| (x + c * fx - s * fy, y + s * fx + c * fy)),
+        );
     }
 
     fn disc(&mut self, view: &View, layer: Layer, u: f64, v: f64, r: f64) {
@@ -120,14 +146,34 @@ impl Scene {
     }
 
     /// A straight stroke in canvas pixels: half width `hw`, extended by `cap` at both ends.
-    fn stroke(&mut self, view: &View, layer: Layer, a: (f64, f64), b: (f64, f64), hw: f64, cap: f64) {
+    fn stroke(
+        &mut self,
+        view: &View,
+        layer: Layer,
+        a: (f64, f64),
+        b: (f64, f64),
+        hw: f64,
+        cap: f64,
+    ) {
         let (dx, dy) = (b.0 - a.0, b.1 - a.1);
         let len = (dx * dx + dy * dy).sqrt();
-        let (tx, ty) = if len > 1e-9 { (dx / len, dy / len) } else { (1.0, 0.0) };
+        let (tx, ty) = if len > 1e-9 {
+            (dx / len, dy / len)
+        } else {
+            (1.0, 0.0)
+        };
         let (nx, ny) = (-ty * hw, tx * hw);
-        let (a, b) = ((a.0 - tx * cap, a.1 - ty * cap), (b.0 + tx * cap, b.1 + ty * cap));
+        let (a, b) = (
+            (a.0 - tx * cap, a.1 - ty * cap),
+            (b.0 + tx * cap, b.1 + ty * cap),
+        );
         let start = self.pts.len();
-        for (u, v) in [(a.0 + nx, a.1 + ny), (b.0 + nx, b.1 + ny), (b.0 - nx, b.1 - ny), (a.0 - nx, a.1 - ny)] {
+        for (u, v) in [
+            (a.0 + nx, a.1 + ny),
+            (b.0 + nx, b.1 + ny),
+            (b.0 - nx, b.1 - ny),
+            (a.0 - nx, a.1 - ny),
+        ] {
             self.pts.push(view.canvas(u, v));
         }
         self.finish(view, layer, false, start);
@@ -157,7 +203,14 @@ impl Scene {
             let h = std::f64::consts::FRAC_1_SQRT_2;
             for sg in [1.0, -1.0] {
                 let (dx, dy) = (h * (bx - sg * by), h * (sg * bx + by));
-                self.stroke(view, Layer::Arrows, e, (e.0 + tip * dx, e.1 + tip * dy), hw, hw);
+                self.stroke(
+                    view,
+                    Layer::Arrows,
+                    e,
+                    (e.0 + tip * dx, e.1 + tip * dy),
+                    hw,
+                    hw,
+                );
             }
         }
     }
@@ -170,7 +223,10 @@ impl Scene {
         let mut pts: Vec<(f64, f64)> = Vec::with_capacity(ROUTE_POINTS);
         for p in snap.route.iter().take(ROUTE_POINTS) {
             let q = view.world_to_canvas(p.x, p.y);
-            if pts.last().is_some_and(|l: &(f64, f64)| (l.0 - q.0).hypot(l.1 - q.1) < 1e-6) {
+            if pts
+                .last()
+                .is_some_and(|l: &(f64, f64)| (l.0 - q.0).hypot(l.1 - q.1) < 1e-6)
+            {
                 continue;
             }
             pts.push(q);
@@ -190,7 +246,9 @@ impl Scene {
             while j + 1 < pts.len() {
                 let (a, b) = (start, pts[j + 1]);
                 let len = (b.0 - a.0).hypot(b.1 - a.1).max(1e-9);
-                let off = |p: &(f64, f64)| ((p.0 - a.0) * (b.1 - a.1) - (p.1 - a.1) * (b.0 - a.0)).abs() / len;
+                let off = |p: &(f64, f64)| {
+                    ((p.0 - a.0) * (b.1 - a.1) - (p.1 - a.1) * (b.0 - a.0)).abs() / len
+                };
                 if pts[i..=j].iter().all(|p| off(p) <= 0.1) {
                     j += 1;
                 } else {
@@ -232,7 +290,8 @@ impl Scene {
             self.pts.push(view.canvas(c.0, c.1));
             for t in [0.0, 0.5, 1.0] {
                 let h = h0 + dh * t + side * std::f64::consts::FRAC_PI_2;
-                self.pts.push(view.canvas(c.0 + r * h.cos(), c.1 + r * h.sin()));
+                self.pts
+                    .push(view.canvas(c.0 + r * h.cos(), c.1 + r * h.sin()));
             }
             self.finish(view, Layer::Route, false, start);
         }
@@ -253,7 +312,10 @@ impl Scene {
             let t = ((d - seg_start) / len).clamp(0.0, 1.0);
             [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t]
         };
-        let total: f32 = line.windows(2).map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1])).sum();
+        let total: f32 = line
+            .windows(2)
+            .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+            .sum();
         let mut d0 = -phase;
         while d0 < total {
             let (s0, s1) = (d0.max(0.0), (d0 + DASH).min(total));
@@ -262,14 +324,24 @@ impl Scene {
                 continue;
             }
             // Advance to the segment holding s0, then find the one holding s1.
-            while seg + 2 < line.len() && seg_start + (line[seg + 1][0] - line[seg][0]).hypot(line[seg + 1][1] - line[seg][1]) < s0 {
-                seg_start += (line[seg + 1][0] - line[seg][0]).hypot(line[seg + 1][1] - line[seg][1]);
+            while seg + 2 < line.len()
+                && seg_start
+                    + (line[seg + 1][0] - line[seg][0]).hypot(line[seg + 1][1] - line[seg][1])
+                    < s0
+            {
+                seg_start +=
+                    (line[seg + 1][0] - line[seg][0]).hypot(line[seg + 1][1] - line[seg][1]);
                 seg += 1;
             }
             let p0 = point(seg, seg_start, s0);
             let (mut seg1, mut start1) = (seg, seg_start);
-            while seg1 + 2 < line.len() && start1 + (line[seg1 + 1][0] - line[seg1][0]).hypot(line[seg1 + 1][1] - line[seg1][1]) < s1 {
-                start1 += (line[seg1 + 1][0] - line[seg1][0]).hypot(line[seg1 + 1][1] - line[seg1][1]);
+            while seg1 + 2 < line.len()
+                && start1
+                    + (line[seg1 + 1][0] - line[seg1][0]).hypot(line[seg1 + 1][1] - line[seg1][1])
+                    < s1
+            {
+                start1 +=
+                    (line[seg1 + 1][0] - line[seg1][0]).hypot(line[seg1 + 1][1] - line[seg1][1]);
                 seg1 += 1;
             }
             let p1 = point(seg1, start1, s1);
@@ -277,7 +349,12 @@ impl Scene {
             let len = dx.hypot(dy).max(1e-6);
             let (nx, ny) = (-dy / len * HALF, dx / len * HALF);
             let start = self.pts.len();
-            for q in [[p0[0] + nx, p0[1] + ny], [p1[0] + nx, p1[1] + ny], [p1[0] - nx, p1[1] - ny], [p0[0] - nx, p0[1] - ny]] {
+            for q in [
+                [p0[0] + nx, p0[1] + ny],
+                [p1[0] + nx, p1[1] + ny],
+                [p1[0] - nx, p1[1] - ny],
+                [p0[0] - nx, p0[1] - ny],
+            ] {
                 self.pts.push(view.rel(q[0] - ox, q[1] - oy));
             }
             self.finish(view, Layer::Lanes, false, start);
@@ -285,7 +362,13 @@ impl Scene {
     }
 
     /// Builds every layer of `snap` for `view`.
-    pub fn build(&mut self, statics: &StaticLayers, snap: &WorldSnapshot, view: &View, rules: &Rules) {
+    pub fn build(
+        &mut self,
+        statics: &StaticLayers,
+        snap: &WorldSnapshot,
+        view: &View,
+        rules: &Rules,
+    ) {
         self.clear();
         let ego = &snap.ego;
         let ego_z = ego.pose.location.z;
@@ -294,7 +377,9 @@ impl Scene {
         let (ox, oy) = (ex as f32, ey as f32);
         let static_poly = |scene: &mut Scene, layer: Layer, pts: &[[f32; 2]]| {
             let start = scene.pts.len();
-            scene.pts.extend(pts.iter().map(|p| view.rel(p[0] - ox, p[1] - oy)));
+            scene
+                .pts
+                .extend(pts.iter().map(|p| view.rel(p[0] - ox, p[1] - oy)));
             scene.finish(view, layer, false, start);
         };
 
@@ -350,25 +435,54 @@ impl Scene {
         }
 
         // 10 pedestrians (enlarged in the original).
-        for a in snap.actors.iter().filter(|a| a.class == ActorClass::Pedestrian) {
+        for a in snap
+            .actors
+            .iter()
+            .filter(|a| a.class == ActorClass::Pedestrian)
+        {
             if near(a.pose.location.z) {
-                self.actor_box(view, Layer::Pedestrians, false, a, rules.pedestrian_scale, rules.pedestrian_min_half_m);
+                self.actor_box(
+                    view,
+                    Layer::Pedestrians,
+                    false,
+                    a,
+                    rules.pedestrian_scale,
+                    rules.pedestrian_min_half_m,
+                );
             }
         }
         // 11 the active stop-sign area.
         if let Some(zone) = &snap.stop_zone {
-            self.world_poly(view, Layer::Stops, false, zone.polygon.iter().map(|p| (p.x, p.y)));
+            self.world_poly(
+                view,
+                Layer::Stops,
+                false,
+                zone.polygon.iter().map(|p| (p.x, p.y)),
+            );
         }
         // 12 construction props (not height-filtered in the original).
-        for a in snap.actors.iter().filter(|a| a.class == ActorClass::Construction) {
+        for a in snap
+            .actors
+            .iter()
+            .filter(|a| a.class == ActorClass::Construction)
+        {
             if !rules.z_filter_props_and_lights || near(a.pose.location.z) {
                 self.actor_box(view, Layer::Constructions, false, a, 1.0, 0.0);
             }
         }
         // 13 motion arrows: the ego, then vehicles, bikes, emergency vehicles, pedestrians.
         self.arrow(view, ego, 2.0, 5.0, rules);
-        for layer in [Layer::Vehicles, Layer::Bikes, Layer::Emergency, Layer::Pedestrians] {
-            let (thick, tip) = if matches!(layer, Layer::Bikes | Layer::Pedestrians) { (1.0, 3.0) } else { (2.0, 5.0) };
+        for layer in [
+            Layer::Vehicles,
+            Layer::Bikes,
+            Layer::Emergency,
+            Layer::Pedestrians,
+        ] {
+            let (thick, tip) = if matches!(layer, Layer::Bikes | Layer::Pedestrians) {
+                (1.0, 3.0)
+            } else {
+                (2.0, 5.0)
+            };
             for a in &snap.actors {
                 if layer_of(a.class, rules) == Some(layer) && near(a.pose.location.z) {
                     self.arrow(view, a, thick, tip, rules);

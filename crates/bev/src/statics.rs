@@ -126,7 +126,13 @@ struct Builder {
 impl Builder {
     /// The polygon between two sample runs: `a` offset by `fa`, then `b` offset by `fb`
     /// reversed.
-    fn strip2(&mut self, a: &[Sample], b: &[Sample], fa: impl Fn(&Sample) -> f64, fb: impl Fn(&Sample) -> f64) -> PolyRef {
+    fn strip2(
+        &mut self,
+        a: &[Sample],
+        b: &[Sample],
+        fa: impl Fn(&Sample) -> f64,
+        fb: impl Fn(&Sample) -> f64,
+    ) -> PolyRef {
         self.scratch_a.clear();
         self.scratch_b.clear();
         self.scratch_a.extend(a.iter().map(|s| s.at(fa(s))));
@@ -134,10 +140,12 @@ impl Builder {
         let start = self.points.len() as u32;
         self.simp.clear();
         simplify(&self.scratch_a, SIMPLIFY_TOL_M, &mut self.simp);
-        self.points.extend(self.simp.iter().map(|p| [p[0] as f32, p[1] as f32]));
+        self.points
+            .extend(self.simp.iter().map(|p| [p[0] as f32, p[1] as f32]));
         self.simp.clear();
         simplify(&self.scratch_b, SIMPLIFY_TOL_M, &mut self.simp);
-        self.points.extend(self.simp.iter().rev().map(|p| [p[0] as f32, p[1] as f32]));
+        self.points
+            .extend(self.simp.iter().rev().map(|p| [p[0] as f32, p[1] as f32]));
         PolyRef {
             start,
             len: self.points.len() as u32 - start,
@@ -146,7 +154,12 @@ impl Builder {
 
     /// Adds the strip between offsets `lo` and `hi` (along the right vector) over `samples`
     /// as one polygon; returns it.
-    fn strip(&mut self, samples: &[Sample], lo: impl Fn(&Sample) -> f64, hi: impl Fn(&Sample) -> f64) -> PolyRef {
+    fn strip(
+        &mut self,
+        samples: &[Sample],
+        lo: impl Fn(&Sample) -> f64,
+        hi: impl Fn(&Sample) -> f64,
+    ) -> PolyRef {
         self.strip2(samples, samples, lo, hi)
     }
 }
@@ -197,7 +210,9 @@ fn road_polygons(map: &Map, b: &mut Builder, road: &mut Vec<PolyRef>) {
             let (s0, s1) = (lo.s0, lo.s1);
             if s1.partial_cmp(&s0) == Some(std::cmp::Ordering::Greater) {
                 let n = (((s1 - s0) / STEP_M).ceil() as usize).max(1);
-                let at = |k: usize, i: usize| sample(map, k as u32, s0 + (s1 - s0) * i as f64 / n as f64);
+                let at = |k: usize, i: usize| {
+                    sample(map, k as u32, s0 + (s1 - s0) * i as f64 / n as f64)
+                };
                 lo_samples.clear();
                 hi_samples.clear();
                 lo_samples.extend((0..=n).map(|i| at(a, i)));
@@ -210,7 +225,12 @@ fn road_polygons(map: &Map, b: &mut Builder, road: &mut Vec<PolyRef>) {
                 let mut i = 0;
                 while i < n {
                     let j = (i + CHUNK).min(n);
-                    road.push(b.strip2(&lo_samples[i..=j], &hi_samples[i..=j], |s| s_lo * pad(s), |s| s_hi * pad(s)));
+                    road.push(b.strip2(
+                        &lo_samples[i..=j],
+                        &hi_samples[i..=j],
+                        |s| s_lo * pad(s),
+                        |s| s_hi * pad(s),
+                    ));
                     i = j;
                 }
             }
@@ -246,7 +266,10 @@ fn index(points: &[[f32; 2]], polys: &[PolyRef]) -> RTree<Entry> {
             (lo, hi) = (nl, nh);
             j += 1;
         }
-        entries.push(GeomWithData::new(Rectangle::from_corners(lo, hi), (i as u32, (j - i) as u32)));
+        entries.push(GeomWithData::new(
+            Rectangle::from_corners(lo, hi),
+            (i as u32, (j - i) as u32),
+        ));
         i = j;
     }
     RTree::bulk_load(entries)
@@ -268,7 +291,9 @@ impl StaticLayers {
         let mut samples: Vec<Sample> = Vec::new();
         road_polygons(map, &mut b, &mut road);
         for (k, li) in map.lanes().iter().enumerate() {
-            if li.lane_type != LaneType::DRIVING || li.s1.partial_cmp(&li.s0) != Some(std::cmp::Ordering::Greater) {
+            if li.lane_type != LaneType::DRIVING
+                || li.s1.partial_cmp(&li.s0) != Some(std::cmp::Ordering::Greater)
+            {
                 continue;
             }
             let k = k as u32;
@@ -305,7 +330,8 @@ impl StaticLayers {
                             // phase; the dashes are cut per frame for the lines in view (a
                             // 10 km town has ~1M dashes: 4 vertices each would dominate).
                             b.scratch_a.clear();
-                            b.scratch_a.extend(samples[a..=e].iter().map(|s| s.at(centre(s))));
+                            b.scratch_a
+                                .extend(samples[a..=e].iter().map(|s| s.at(centre(s))));
                             let line = std::mem::take(&mut b.scratch_a);
                             let mut dist = 0.0f64;
                             let mut i = 0;
@@ -315,8 +341,12 @@ impl StaticLayers {
                                 let start = b.points.len() as u32;
                                 b.simp.clear();
                                 simplify(&line[i..=j], SIMPLIFY_TOL_M, &mut b.simp);
-                                b.points.extend(b.simp.iter().map(|p| [p[0] as f32, p[1] as f32]));
-                                dashed.push(PolyRef { start, len: b.points.len() as u32 - start });
+                                b.points
+                                    .extend(b.simp.iter().map(|p| [p[0] as f32, p[1] as f32]));
+                                dashed.push(PolyRef {
+                                    start,
+                                    len: b.points.len() as u32 - start,
+                                });
                                 dash_phase.push(dist.rem_euclid(DASH_PERIOD_M) as f32);
                                 for w in line[i..=j].windows(2) {
                                     dist += (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
@@ -358,7 +388,14 @@ impl StaticLayers {
     }
 
     /// Polygons of (road, markings) whose boxes meet the world box `lo..hi`.
-    pub(crate) fn query<'a>(&'a self, lo: [f64; 2], hi: [f64; 2]) -> (impl Iterator<Item = PolyRef> + 'a, impl Iterator<Item = PolyRef> + 'a) {
+    pub(crate) fn query<'a>(
+        &'a self,
+        lo: [f64; 2],
+        hi: [f64; 2],
+    ) -> (
+        impl Iterator<Item = PolyRef> + 'a,
+        impl Iterator<Item = PolyRef> + 'a,
+    ) {
         let env = AABB::from_corners([lo[0] as f32, lo[1] as f32], [hi[0] as f32, hi[1] as f32]);
         let road = self
             .road_index
@@ -374,12 +411,21 @@ impl StaticLayers {
     }
 
     /// Broken-line chunks (centre polyline, dash phase) whose boxes meet `lo..hi`.
-    pub(crate) fn dashed_in<'a>(&'a self, lo: [f64; 2], hi: [f64; 2]) -> impl Iterator<Item = (&'a [[f32; 2]], f32)> + 'a {
+    pub(crate) fn dashed_in<'a>(
+        &'a self,
+        lo: [f64; 2],
+        hi: [f64; 2],
+    ) -> impl Iterator<Item = (&'a [[f32; 2]], f32)> + 'a {
         let env = AABB::from_corners([lo[0] as f32, lo[1] as f32], [hi[0] as f32, hi[1] as f32]);
         self.dash_index
             .locate_in_envelope_intersecting(env)
             .flat_map(move |e| e.data.0..e.data.0 + e.data.1)
-            .map(move |i| (self.poly(self.dashed[i as usize]), self.dash_phase[i as usize]))
+            .map(move |i| {
+                (
+                    self.poly(self.dashed[i as usize]),
+                    self.dash_phase[i as usize],
+                )
+            })
     }
 
     pub(crate) fn poly(&self, p: PolyRef) -> &[[f32; 2]] {
@@ -388,7 +434,11 @@ impl StaticLayers {
 
     /// Number of road polygons, marking polygons + broken-line chunks, and vertices.
     pub fn counts(&self) -> (usize, usize, usize) {
-        (self.road.len(), self.marks.len() + self.dashed.len(), self.points.len())
+        (
+            self.road.len(),
+            self.marks.len() + self.dashed.len(),
+            self.points.len(),
+        )
     }
 
     /// Approximate heap bytes held (vertices, polygon tables, index entries).

@@ -20,7 +20,10 @@ fn ego_box_sits_at_row_700_col_400() {
         let snap = snapshot(10.0, 1.75, yaw);
         let img = bev.render_rgb(&snap);
         assert_eq!((img.width, img.height), (800, 1000));
-        assert!(bev.render_masks(&snap).get(Layer::Ego, 700, 400), "yaw {yaw}");
+        assert!(
+            bev.render_masks(&snap).get(Layer::Ego, 700, 400),
+            "yaw {yaw}"
+        );
         // The centre itself carries the standing ego's arrow dot (2 px), as in the original.
         assert_eq!(img.pixel(700, 400), F.color(Layer::Arrows), "yaw {yaw}");
         assert_eq!(img.pixel(700, 403), F.color(Layer::Ego), "yaw {yaw}");
@@ -38,10 +41,22 @@ fn actor_10m_ahead_5m_right_lands_at_row_600_col_450() {
     let mut bev = faithful(&map);
     for yaw in [0.0, 30.0, 180.0, 271.0] {
         let mut snap = snapshot(0.0, 1.75, yaw);
-        let car = actor_at(&snap, 1, ActorClass::Vehicle, "vehicle.audi.tt", 10.0, 5.0, (0.5, 0.5));
+        let car = actor_at(
+            &snap,
+            1,
+            ActorClass::Vehicle,
+            "vehicle.audi.tt",
+            10.0,
+            5.0,
+            (0.5, 0.5),
+        );
         snap.actors.push(car);
         let img = bev.render_rgb(&snap);
-        assert_eq!(img.pixel(600, 450), F.color(Layer::Arrows), "yaw {yaw}: arrow dot at the centre");
+        assert_eq!(
+            img.pixel(600, 450),
+            F.color(Layer::Arrows),
+            "yaw {yaw}: arrow dot at the centre"
+        );
         assert_eq!(img.pixel(600, 453), F.color(Layer::Vehicles), "yaw {yaw}");
         assert_eq!(img.pixel(597, 450), F.color(Layer::Vehicles), "yaw {yaw}");
         // 0.5 m half size: 5 px each side and no more.
@@ -66,7 +81,11 @@ fn road_and_markings_follow_the_map() {
     let road = F.color(Layer::Road);
     let white = F.color(Layer::Lanes);
     assert_eq!(img.pixel(300, 400), road);
-    assert_eq!(img.pixel(300, 400 - 18), white, "centre line 17.5 px left of the ego's centre");
+    assert_eq!(
+        img.pixel(300, 400 - 18),
+        white,
+        "centre line 17.5 px left of the ego's centre"
+    );
     assert_eq!(img.pixel(300, 400 + 17), white, "edge line 17.5 px right");
     assert_eq!(img.pixel(300, 400 - 10), road);
     // Road covers both lanes plus the 0.25 m outline: 3.5 + 1.75 + 0.25 m left of the ego.
@@ -100,7 +119,10 @@ fn broken_lines_are_one_metre_dashes_every_three_metres() {
             n = 0;
         }
     }
-    assert!(runs.iter().filter(|&&r| (8..=11).contains(&r)).count() >= 10, "{runs:?}");
+    assert!(
+        runs.iter().filter(|&&r| (8..=11).contains(&r)).count() >= 10,
+        "{runs:?}"
+    );
 }
 
 #[test]
@@ -120,7 +142,11 @@ fn red_light_shows_red_at_the_pole_and_on_its_stop_line() {
     assert_eq!(img.pixel(500, 450), F.color(Layer::RedLights));
     assert_eq!(img.pixel(500 + 11, 450), F.color(Layer::RedLights));
     assert_ne!(img.pixel(500 + 14, 450), F.color(Layer::RedLights));
-    assert_ne!(img.pixel(550, 400), F.color(Layer::RedLights), "faithful: nothing on the stop line");
+    assert_ne!(
+        img.pixel(550, 400),
+        F.color(Layer::RedLights),
+        "faithful: nothing on the stop line"
+    );
     // Ours: on the stop line (15 m ahead, across the ego's lane), not at the pole.
     let mut ours = BevRenderer::new(&map, BevConfig::new(Preset::Priboot));
     let img = ours.render_rgb(&snap);
@@ -129,7 +155,10 @@ fn red_light_shows_red_at_the_pole_and_on_its_stop_line() {
     assert_ne!(img.pixel(500, 450), p.color(Layer::RedLights));
     // Green and off lights.
     snap.traffic_lights[0] = light(TrafficLightState::Green);
-    assert_eq!(bev.render_rgb(&snap).pixel(500, 450), F.color(Layer::GreenLights));
+    assert_eq!(
+        bev.render_rgb(&snap).pixel(500, 450),
+        F.color(Layer::GreenLights)
+    );
     snap.traffic_lights[0] = light(TrafficLightState::Off);
     assert_eq!(bev.render_rgb(&snap).pixel(500, 450), [0, 0, 0]);
 }
@@ -140,21 +169,52 @@ fn draw_order_is_layer_order() {
     let mut bev = faithful(&map);
     let mut snap = snapshot(0.0, 1.75, 0.0);
     // A pedestrian (layer 10) on top of a vehicle (3), 20 m ahead: violet wins.
-    snap.actors.push(actor_at(&snap, 1, ActorClass::Vehicle, "vehicle.audi.tt", 20.0, 0.0, (2.0, 1.5)));
-    snap.actors.push(actor_at(&snap, 2, ActorClass::Pedestrian, "walker.pedestrian.0001", 20.0, 0.0, (0.2, 0.2)));
+    snap.actors.push(actor_at(
+        &snap,
+        1,
+        ActorClass::Vehicle,
+        "vehicle.audi.tt",
+        20.0,
+        0.0,
+        (2.0, 1.5),
+    ));
+    snap.actors.push(actor_at(
+        &snap,
+        2,
+        ActorClass::Pedestrian,
+        "walker.pedestrian.0001",
+        20.0,
+        0.0,
+        (0.2, 0.2),
+    ));
     // A cone (12) on the route (1) 40 m ahead; a stop area (11) under it.
     snap.route = (0..60).map(|i| Vec3::new(i as f64, 1.75, 0.0)).collect();
-    snap.actors.push(actor_at(&snap, 3, ActorClass::Construction, "static.prop.constructioncone", 40.0, 0.0, (0.3, 0.3)));
+    snap.actors.push(actor_at(
+        &snap,
+        3,
+        ActorClass::Construction,
+        "static.prop.constructioncone",
+        40.0,
+        0.0,
+        (0.3, 0.3),
+    ));
     snap.stop_zone = Some(StopZone {
         stop_id: 1,
-        polygon: [(38.0, -0.25), (42.0, -0.25), (42.0, 3.75), (38.0, 3.75)].iter().map(|&(x, y)| Vec3::new(x, y, 0.0)).collect(),
+        polygon: [(38.0, -0.25), (42.0, -0.25), (42.0, 3.75), (38.0, 3.75)]
+            .iter()
+            .map(|&(x, y)| Vec3::new(x, y, 0.0))
+            .collect(),
     });
     let img = bev.render_rgb(&snap);
     assert_eq!(img.pixel(500, 400 + 3), F.color(Layer::Pedestrians));
     // Pedestrians are enlarged 5x in the faithful preset: 1 m half size.
     assert_eq!(img.pixel(500, 400 + 8), F.color(Layer::Pedestrians));
     assert_eq!(img.pixel(500, 400 + 12), F.color(Layer::Vehicles));
-    assert_eq!(img.pixel(300, 400), F.color(Layer::Constructions), "props have no arrow");
+    assert_eq!(
+        img.pixel(300, 400),
+        F.color(Layer::Constructions),
+        "props have no arrow"
+    );
     assert_eq!(img.pixel(300, 400 + 10), F.color(Layer::Stops));
     assert_eq!(img.pixel(300 - 30, 400), F.color(Layer::Route));
     // The route lies under the markings and over the road.
@@ -171,26 +231,76 @@ fn draw_order_is_layer_order() {
 fn height_filter_and_preset_quirks() {
     let map = straight_road("broken");
     let mut snap = snapshot(0.0, 1.75, 0.0);
-    let mut sunk = actor_at(&snap, 1, ActorClass::Vehicle, "vehicle.audi.tt", 10.0, 0.0, (1.0, 1.0));
+    let mut sunk = actor_at(
+        &snap,
+        1,
+        ActorClass::Vehicle,
+        "vehicle.audi.tt",
+        10.0,
+        0.0,
+        (1.0, 1.0),
+    );
     sunk.pose.location.z = -200.0;
     snap.actors.push(sunk);
-    let mut cone = actor_at(&snap, 2, ActorClass::Construction, "static.prop.constructioncone", 20.0, 0.0, (0.5, 0.5));
+    let mut cone = actor_at(
+        &snap,
+        2,
+        ActorClass::Construction,
+        "static.prop.constructioncone",
+        20.0,
+        0.0,
+        (0.5, 0.5),
+    );
     cone.pose.location.z = -200.0;
     snap.actors.push(cone);
-    snap.actors.push(actor_at(&snap, 3, ActorClass::Motorbike, "vehicle.kawasaki.ninja", 30.0, 0.0, (1.0, 0.4)));
-    snap.actors.push(actor_at(&snap, 4, ActorClass::Bicycle, "vehicle.bh.crossbike", 40.0, 0.0, (1.0, 0.4)));
+    snap.actors.push(actor_at(
+        &snap,
+        3,
+        ActorClass::Motorbike,
+        "vehicle.kawasaki.ninja",
+        30.0,
+        0.0,
+        (1.0, 0.4),
+    ));
+    snap.actors.push(actor_at(
+        &snap,
+        4,
+        ActorClass::Bicycle,
+        "vehicle.bh.crossbike",
+        40.0,
+        0.0,
+        (1.0, 0.4),
+    ));
     let mut bev = faithful(&map);
     let m = bev.render_masks(&snap);
-    assert!(!m.get(Layer::Vehicles, 600, 400), "underground vehicle is filtered");
-    assert!(m.get(Layer::Constructions, 500, 400), "faithful: underground props are drawn");
-    assert!(m.get(Layer::Vehicles, 400, 400), "faithful: motorbikes are vehicles");
+    assert!(
+        !m.get(Layer::Vehicles, 600, 400),
+        "underground vehicle is filtered"
+    );
+    assert!(
+        m.get(Layer::Constructions, 500, 400),
+        "faithful: underground props are drawn"
+    );
+    assert!(
+        m.get(Layer::Vehicles, 400, 400),
+        "faithful: motorbikes are vehicles"
+    );
     assert!(m.get(Layer::Bikes, 300, 400));
     assert_eq!(bev.render_rgb(&snap).pixel(300, 403), F.color(Layer::Bikes));
     let mut ours = BevRenderer::new(&map, BevConfig::new(Preset::Priboot));
     let m = ours.render_masks(&snap);
-    assert!(!m.get(Layer::Constructions, 500, 400), "priboot: underground props are filtered");
-    assert!(m.get(Layer::Bikes, 400, 400) && !m.get(Layer::Vehicles, 400, 400), "priboot: motorbikes are bikes");
-    assert_eq!(ours.render_rgb(&snap).pixel(300, 403), Palette::priboot().color(Layer::Bikes));
+    assert!(
+        !m.get(Layer::Constructions, 500, 400),
+        "priboot: underground props are filtered"
+    );
+    assert!(
+        m.get(Layer::Bikes, 400, 400) && !m.get(Layer::Vehicles, 400, 400),
+        "priboot: motorbikes are bikes"
+    );
+    assert_eq!(
+        ours.render_rgb(&snap).pixel(300, 403),
+        Palette::priboot().color(Layer::Bikes)
+    );
 }
 
 #[test]
@@ -198,7 +308,15 @@ fn hero_is_erased_from_the_vehicle_mask_only_in_the_faithful_preset() {
     let map = straight_road("broken");
     let mut snap = snapshot(0.0, 1.75, 0.0);
     // A vehicle overlapping the ego's front.
-    snap.actors.push(actor_at(&snap, 1, ActorClass::Vehicle, "vehicle.audi.tt", 3.0, 0.0, (2.0, 1.0)));
+    snap.actors.push(actor_at(
+        &snap,
+        1,
+        ActorClass::Vehicle,
+        "vehicle.audi.tt",
+        3.0,
+        0.0,
+        (2.0, 1.0),
+    ));
     let mut bev = faithful(&map);
     let m = bev.render_masks(&snap);
     assert!(!m.get(Layer::Vehicles, 700 - 15, 400));
@@ -212,7 +330,14 @@ fn hero_is_erased_from_the_vehicle_mask_only_in_the_faithful_preset() {
 fn rendering_is_deterministic() {
     let map = straight_road("broken");
     let mut snap = snapshot(3.0, 1.75, 12.5);
-    snap.actors.push(actor(1, ActorClass::Vehicle, "vehicle.audi.tt", Pose::flat(20.0, -1.75, 180.0), (2.2, 1.0), (-5.0, 0.0)));
+    snap.actors.push(actor(
+        1,
+        ActorClass::Vehicle,
+        "vehicle.audi.tt",
+        Pose::flat(20.0, -1.75, 180.0),
+        (2.2, 1.0),
+        (-5.0, 0.0),
+    ));
     let mut a = faithful(&map);
     let mut b = faithful(&map);
     assert_eq!(a.render_rgb(&snap), b.render_rgb(&snap));
@@ -227,7 +352,10 @@ fn static_layers_are_culled_to_the_view() {
     // 300 m beside the road: nothing but the ego (and its arrow dot).
     let snap = snapshot(0.0, 300.0, 0.0);
     let m = bev.render_masks(&snap);
-    assert!(m.bits.iter().all(|&b| b & (Layer::Road.bit() | Layer::Lanes.bit()) == 0));
+    assert!(m
+        .bits
+        .iter()
+        .all(|&b| b & (Layer::Road.bit() | Layer::Lanes.bit()) == 0));
     // 50 m from it, facing it: the road (7 m + outlines, 3.75 m each side of its centre
     // line) runs across the image at row 200.
     let snap = snapshot(0.0, 50.0, -90.0);
@@ -243,12 +371,25 @@ fn direct_network_input_approximates_the_resize_path() {
     let mut snap = snapshot(0.0, 1.75, 20.0);
     snap.route = (0..100).map(|i| Vec3::new(i as f64, 1.75, 0.0)).collect();
     for k in 0..6 {
-        snap.actors.push(actor_at(&snap, 10 + k, ActorClass::Vehicle, "vehicle.audi.tt", 8.0 * k as f64 - 10.0, -3.5, (2.2, 1.0)));
+        snap.actors.push(actor_at(
+            &snap,
+            10 + k,
+            ActorClass::Vehicle,
+            "vehicle.audi.tt",
+            8.0 * k as f64 - 10.0,
+            -3.5,
+            (2.2, 1.0),
+        ));
     }
     let direct = bev.render_network_input(&snap);
     let resized = bev.render_network_input_via_resize(&snap);
     assert_eq!(direct.len(), 3 * 224 * 224);
-    let mad = direct.iter().zip(&resized).map(|(a, b)| (a - b).abs()).sum::<f32>() / direct.len() as f32;
+    let mad = direct
+        .iter()
+        .zip(&resized)
+        .map(|(a, b)| (a - b).abs())
+        .sum::<f32>()
+        / direct.len() as f32;
     // Normalised units (1/255 of a colour level is ~0.017): well under one level on average.
     assert!(mad < 0.01, "mean abs diff {mad}");
     // The ego sits at (163.2, 112.2) of the crop: its mask channel is full there.

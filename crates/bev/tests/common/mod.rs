@@ -40,7 +40,14 @@ pub fn straight_road(centre_mark: &str) -> Map {
     Map::from_xodr_str("straight", &xodr).expect("test map parses")
 }
 
-pub fn actor(id: u64, class: ActorClass, type_id: &str, pose: Pose, half: (f64, f64), vel: (f64, f64)) -> ActorState {
+pub fn actor(
+    id: u64,
+    class: ActorClass,
+    type_id: &str,
+    pose: Pose,
+    half: (f64, f64),
+    vel: (f64, f64),
+) -> ActorState {
     ActorState {
         id,
         class,
@@ -56,7 +63,14 @@ pub fn snapshot(x: f64, y: f64, yaw: f64) -> WorldSnapshot {
     WorldSnapshot {
         frame: 0,
         time_s: 0.0,
-        ego: actor(0, ActorClass::Vehicle, "vehicle.lincoln.mkz_2020", Pose::flat(x, y, yaw), (2.45, 1.05), (0.0, 0.0)),
+        ego: actor(
+            0,
+            ActorClass::Vehicle,
+            "vehicle.lincoln.mkz_2020",
+            Pose::flat(x, y, yaw),
+            (2.45, 1.05),
+            (0.0, 0.0),
+        ),
         actors: Vec::new(),
         traffic_lights: Vec::new(),
         stop_zone: None,
@@ -65,8 +79,23 @@ pub fn snapshot(x: f64, y: f64, yaw: f64) -> WorldSnapshot {
 }
 
 /// An actor placed in the ego's frame (x forward, y right), same heading as the ego.
-pub fn actor_at(snap: &WorldSnapshot, id: u64, class: ActorClass, type_id: &str, fwd: f64, right: f64, half: (f64, f64)) -> ActorState {
+pub fn actor_at(
+    snap: &WorldSnapshot,
+    id: u64,
+    class: ActorClass,
+    type_id: &str,
+    fwd: f64,
+    right: f64,
+    half: (f64, f64),
+) -> ActorState {
     let p = &snap.ego.pose;
     let (x, y) = p.to_world_2d(fwd, right);
-    actor(id, class, type_id, Pose::flat(x, y, p.yaw_deg), half, (0.0, 0.0))
+    actor(
+        id,
+        class,
+        type_id,
+        Pose::flat(x, y, p.yaw_deg),
+        half,
+        (0.0, 0.0),
+    )
 }
