@@ -34,7 +34,7 @@ pub mod synth;
 pub mod writer;
 
 pub use error::{DriveLogError, Place, Problem};
-pub use reader::DriveLogReader;
+pub use reader::{BlockInfo, DriveLogReader};
 pub use schema::{
     Control, DriveFrame, Event, LogHeader, Measurements, RoadOption, RoutePoint, FORMAT_VERSION,
 };

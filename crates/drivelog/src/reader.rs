@@ -10,7 +10,7 @@ use priboot_snapshot::WorldSnapshot;
 use serde::Deserialize;
 use std::collections::VecDeque;
 use std::fs::File;
-use std::io::{BufReader, Read};
+use std::io::{BufReader, Read, Seek, SeekFrom};
 use std::path::Path;
 
 /// Reads a driving log frame by frame.
@@ -32,7 +32,75 @@ pub struct DriveLogReader<R: Read> {
     comp: Vec<u8>,
 }
 
+/// Where one block sits in a log file: for random access (a data loader sampling frames)
+/// without decompressing the blocks before it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BlockInfo {
+    /// Position of the block in the log, from 0.
+    pub index: u64,
+    /// Byte offset of the block tag.
+    pub offset: u64,
+    /// Index of its first frame in the log.
+    pub first_frame: u64,
+    pub frames: u32,
+}
+
 impl DriveLogReader<BufReader<File>> {
+    /// The block table of a log, from the block headers alone (payloads are skipped, not
+    /// read or checked), and the frame count. Fails like the reader on a damaged structure.
+    pub fn block_index(path: impl AsRef<Path>) -> Result<(Vec<BlockInfo>, u64), DriveLogError> {
+        let mut r = DriveLogReader::open(path)?;
+        let mut blocks = Vec::new();
+        let mut frames = 0u64;
+        loop {
+            let at = r.pos;
+            let place = Place::Block {
+                block: blocks.len() as u64,
+                first_frame: frames,
+            };
+            let mut tag = [0u8; 4];
+            if r.len == Some(at) {
+                return Err(r.fail(at, place, Problem::MissingEnd { frames }));
+            }
+            r.fill(&mut tag, "a block tag", place)?;
+            if &tag == END_TAG {
+                return Ok((blocks, frames));
+            }
+            if &tag != BLOCK_TAG {
+                return Err(r.fail(at, place, Problem::BadTag { tag }));
+            }
+            let mut head = [0u8; BLOCK_HEAD_LEN];
+            r.fill(&mut head, "a block header", place)?;
+            let count = u32::from_le_bytes(head[0..4].try_into().expect("4 bytes"));
+            let comp_len = u32::from_le_bytes(head[8..12].try_into().expect("4 bytes")) as u64;
+            r.check_size("a block payload", comp_len, place)?;
+            r.src
+                .seek_relative(comp_len as i64)
+                .map_err(|e| r.fail(at, place, Problem::Io(e)))?;
+            r.pos += comp_len;
+            blocks.push(BlockInfo {
+                index: blocks.len() as u64,
+                offset: at,
+                first_frame: frames,
+                frames: count,
+            });
+            frames += count as u64;
+        }
+    }
+
+    /// Opens a log positioned at `block` (from [`Self::block_index`]): the next frame is
+    /// frame #`block.first_frame`, and reading goes on to the end from there.
+    pub fn open_at(path: impl AsRef<Path>, block: &BlockInfo) -> Result<Self, DriveLogError> {
+        let mut r = DriveLogReader::open(path)?;
+        r.src
+            .seek(SeekFrom::Start(block.offset))
+            .map_err(|e| r.fail(block.offset, Place::Header, Problem::Io(e)))?;
+        r.pos = block.offset;
+        r.frames = block.first_frame;
+        r.blocks = block.index;
+        Ok(r)
+    }
+
     /// Opens a log and reads its header.
     pub fn open(path: impl AsRef<Path>) -> Result<Self, DriveLogError> {
         let path = path.as_ref();

@@ -286,3 +286,26 @@ fn bytes_after_the_last_record_of_a_block_are_an_error() {
         "{err}"
     );
 }
+
+#[test]
+fn block_index_gives_random_access_to_frames() {
+    let (h, fs) = frames(95, 3);
+    let dir = std::env::temp_dir().join(format!("priboot-drivelog-index-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("index.pdl");
+    std::fs::write(&path, write(&h, &fs)).unwrap();
+    let (blocks, n) = DriveLogReader::block_index(&path).unwrap();
+    assert_eq!(n, 95);
+    let firsts: Vec<u64> = blocks.iter().map(|b| b.first_frame).collect();
+    assert_eq!(firsts, vec![0, 20, 40, 60, 80]);
+    assert_eq!(blocks[4].frames, 15);
+    let mut r = DriveLogReader::open_at(&path, &blocks[3]).unwrap();
+    let got = r.read_all().unwrap();
+    assert_eq!(got, fs[60..]);
+    // A cut file's index stops with an error naming the block.
+    let bytes = std::fs::read(&path).unwrap();
+    std::fs::write(&path, &bytes[..blocks[2].offset as usize + 10]).unwrap();
+    let e = DriveLogReader::block_index(&path).unwrap_err();
+    assert!(e.to_string().contains("block #2 (from frame #40)"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}
