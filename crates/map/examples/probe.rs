@@ -5,6 +5,15 @@ use priboot_map::{LaneType, Location, Map};
 fn main() {
     let a: Vec<String> = std::env::args().skip(1).collect();
     let map = Map::from_file(&a[0]).unwrap();
+    if a[1] == "succ" {
+        let w = map
+            .waypoint_xodr(a[2].parse().unwrap(), a[3].parse().unwrap(), 0.5)
+            .unwrap();
+        for s in map.successors(&w) {
+            println!("succ {} {} {}", s.road_id, s.section_id, s.lane_id);
+        }
+        return;
+    }
     if a[1] == "chord" {
         let (road, lane, off): (u32, i32, f64) = (
             a[2].parse().unwrap(),

@@ -171,7 +171,13 @@ pub(crate) fn build_map(name: String, file: &str, odr: OpenDrive) -> Result<Map,
         index: Default::default(),
         signals: Vec::new(),
         warnings,
+        carla_road_order: Vec::new(),
     };
+    let ids: Vec<u64> = map.odr.roads.iter().map(|r| r.id as u64).collect();
+    map.carla_road_order = crate::carla_order::unordered_map_order(&ids)
+        .into_iter()
+        .map(|i| i as u32)
+        .collect();
     map.index = crate::index::SpatialIndex::build(&map);
     map.signals = crate::signals::collect(&map);
     Ok(map)
@@ -239,9 +245,20 @@ fn road_end_links(
                     ),
                 ));
             };
-            for c in odr.junctions[ji]
-                .connections
+            // libcarla keeps a junction's connections in an unordered_map by id: successors
+            // come out in that table's order (integer ids), else in file order.
+            let conns = &odr.junctions[ji].connections;
+            let ids: Option<Vec<u64>> = conns
                 .iter()
+                .map(|c| c.id.trim().parse::<u64>().ok())
+                .collect();
+            let order: Vec<usize> = match ids {
+                Some(ids) => crate::carla_order::unordered_map_order(&ids),
+                None => (0..conns.len()).collect(),
+            };
+            for c in order
+                .into_iter()
+                .map(|i| &conns[i])
                 .filter(|c| c.incoming_road == r.id)
             {
                 let ti = road_by_id[&c.connecting_road] as usize;

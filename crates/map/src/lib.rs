@@ -13,6 +13,7 @@
 
 mod build;
 pub mod carla_csv;
+mod carla_order;
 mod error;
 pub mod geometry;
 mod index;

@@ -53,6 +53,8 @@ pub struct Map {
     pub(crate) signals: Vec<SignalInfo>,
     /// Problems the loader worked around (links to lanes that do not exist), one line each.
     pub(crate) warnings: Vec<String>,
+    /// Road indices in libcarla's iteration order (see `carla_order`).
+    pub(crate) carla_road_order: Vec<u32>,
 }
 
 impl Map {

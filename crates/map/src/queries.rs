@@ -354,13 +354,15 @@ impl Map {
     }
 
     /// `generate_waypoints(distance)`: on every road, every `distance` of road s from ~0,
-    /// one waypoint per driving lane present at that s.
+    /// one waypoint per driving lane present at that s; roads in libcarla's order.
     pub fn generate_waypoints(&self, distance: f64) -> Vec<Waypoint> {
         let mut out = Vec::new();
         if distance.is_nan() || distance <= 0.0 {
             return out;
         }
-        for (ri, road) in self.odr.roads.iter().enumerate() {
+        for &ri in &self.carla_road_order {
+            let ri = ri as usize;
+            let road = &self.odr.roads[ri];
             let mut s = EPSILON;
             let mut si = 0;
             while s < road.length - EPSILON {
@@ -383,11 +385,15 @@ impl Map {
     /// start of each successor); a dead end pairs the start with the lane's end.
     pub fn topology(&self) -> Vec<(Waypoint, Waypoint)> {
         let mut out = Vec::new();
-        for (k, li) in self.lanes.iter().enumerate() {
+        let order = self.carla_road_order.iter().flat_map(|&ri| {
+            let f = &self.section_first_lane[ri as usize];
+            f[0]..f[f.len() - 1]
+        });
+        for k in order {
+            let li = &self.lanes[k as usize];
             if li.lane_type != LaneType::DRIVING {
                 continue;
             }
-            let k = k as u32;
             let entry = self.waypoint_on_lane(k, self.start_of_lane(k));
             let succ = self.successors(&entry);
             if succ.is_empty() {

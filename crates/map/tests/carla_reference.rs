@@ -262,7 +262,18 @@ fn generate_waypoints_and_next_match_carla() {
             ours.len(),
             rows.recs.len()
         );
+        // Same order as CARLA too (its road table's hash order, lanes by id).
+        let in_order = ours
+            .iter()
+            .zip(rows.rows())
+            .filter(|(w, r)| key_of(w) == key_row(r, ""))
+            .count();
+        println!(
+            "{town}: generate_waypoints(2) rows in CARLA's order: {in_order} of {}",
+            ours.len()
+        );
         assert_eq!(ours.len(), rows.recs.len(), "{town}: count");
+        assert_eq!(in_order, ours.len(), "{town}: order");
         assert_eq!(matched, rows.recs.len(), "{town}: one-to-one within 2 cm");
 
         // next(2.0) from each of CARLA's waypoints, compared as sets per source.
@@ -274,7 +285,7 @@ fn generate_waypoints_and_next_match_carla() {
                 .or_default()
                 .push(key_row(&r, ""));
         }
-        let (mut same, mut worst_next) = (0usize, 0f64);
+        let (mut same, mut worst_next, mut same_order) = (0usize, 0f64, 0usize);
         let next_by_key: HashMap<String, Row> = next_rows
             .rows()
             .map(|r| (format!("{}|{}", r.g("src_idx"), key_row(&r, "")), r))
@@ -283,6 +294,7 @@ fn generate_waypoints_and_next_match_carla() {
             let got = map.next(w, 2.0);
             let mut a: Vec<String> = got.iter().map(key_of).collect();
             let mut b = expected.remove(&i).unwrap_or_default();
+            same_order += (a == b) as usize;
             a.sort();
             b.sort();
             if a == b {
@@ -297,7 +309,8 @@ fn generate_waypoints_and_next_match_carla() {
         }
         let frac = same as f64 / carla_wps.len() as f64;
         println!(
-            "{town}: next(2) same set on {frac:.5} of sources, worst position {worst_next:.4} m"
+            "{town}: next(2) same set on {frac:.5} of sources ({same_order} of {} in CARLA's order too), worst position {worst_next:.4} m",
+            carla_wps.len()
         );
         assert!(frac >= 0.999, "{town}: next sets same on {frac}");
         assert!(worst_next <= 0.02, "{town}: next position {worst_next}");
@@ -326,6 +339,18 @@ fn topology_matches_carla() {
             rows.recs.len()
         );
         assert!(ours == theirs, "{town}: topology differs");
+        let in_order = topo
+            .iter()
+            .zip(rows.rows())
+            .filter(|((a, b), r)| {
+                key_of(a) == key_row(r, "entry_") && key_of(b) == key_row(r, "exit_")
+            })
+            .count();
+        println!(
+            "{town}: topology pairs in CARLA's order: {in_order} of {}",
+            topo.len()
+        );
+        assert_eq!(in_order, topo.len(), "{town}: topology order");
         assert_eq!(topo.len(), rows.recs.len());
     }
 }
