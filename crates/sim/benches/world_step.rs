@@ -3,12 +3,13 @@
 //! `cargo bench -p priboot-sim` prints:
 //! - steps/s of Town04 with the ego + 60 vehicles + 40 pedestrians, one thread, no BEV
 //!   (the bar: >= 10,000 steps/s);
-//! - wall time of 4 Town01 route runs with 1 and with 2 worker threads, and the ratio
-//!   (the bar: >= 1.8x on 2 cores).
-use priboot_routes::read_route_file;
+//! - wall time of 16 Town01 route runs with 1 and with 2 worker threads, and the ratio
+//!   (the bar: >= 1.8x on 2 cores; meaningful only on a quiet machine).
+use priboot_routes::{read_route_file, RoutePlanner};
 use priboot_sim::follow::{lane_follow, RouteFollowAgent};
-use priboot_sim::{evaluate, Agent, EvalOptions, MapContext, RunConfig, World, WorldConfig};
-use std::path::{Path, PathBuf};
+use priboot_sim::{run_route, MapContext, RunConfig, World, WorldConfig};
+use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -69,58 +70,50 @@ fn main() {
         );
     }
 
-    // Parallel scaling: the same 4 routes with 1 and 2 jobs.
-    let file =
-        read_route_file(Path::new(&format!("{DATA}/routes/bench2drive220.xml"))).expect("routes");
-    let ids: Vec<String> = file
+    // Parallel scaling: the same 16 route runs (Town01's 4 Bench2Drive routes x 4 seeds)
+    // on 1 and on 2 worker threads, map and plans prepared beforehand (what `priboot eval
+    // --jobs` parallelises: whole routes, one world and one agent per thread).
+    let file = read_route_file(Path::new(&format!("{DATA}/routes/bench2drive220.xml"))).expect("routes");
+    let map = priboot_map::Map::from_file(format!("{DATA}/maps/Town01.xodr")).expect("Town01");
+    let ctx = Arc::new(MapContext::new(Arc::new(map)));
+    let planner = RoutePlanner::new(&*ctx.map);
+    let plans: Vec<_> = file
         .routes
         .iter()
         .filter(|r| r.town == "Town01")
-        .map(|r| r.id.clone())
+        .map(|r| planner.plan(&r.keypoints).expect("plan"))
         .collect();
-    let factory = || -> Box<dyn Agent> { Box::new(RouteFollowAgent) };
-    let out = std::env::temp_dir().join(format!("priboot-sim-bench-{}.json", std::process::id()));
+    let runs: Vec<(usize, u64)> = (0..16).map(|k| (k % plans.len(), k as u64)).collect();
     let mut times = Vec::new();
     for jobs in [1usize, 2] {
-        let opts = EvalOptions {
-            maps_dir: PathBuf::from(format!("{DATA}/maps")),
-            jobs,
-            repetitions: 2,
-            subset: Some(ids.clone()),
-            skip_missing_maps: false,
-            seed: 0,
-            run: RunConfig {
-                world: WorldConfig {
-                    vehicles: 60,
-                    walkers: 40,
-                    ..WorldConfig::default()
-                },
-                ..RunConfig::default()
-            },
-            output: out.clone(),
-            resume: false,
-            replay_dir: None,
-            replay_gif: false,
-        };
-        // Route driving only: map loading and planning happen once before the clock starts
-        // (evaluate does both inside, so time a warm second call).
-        evaluate(&file, &opts, &factory, |_, _, _| {}).expect("eval");
+        let next = AtomicUsize::new(0);
         let t0 = Instant::now();
-        let o = evaluate(&file, &opts, &factory, |_, _, _| {}).expect("eval");
+        let game: f64 = std::thread::scope(|sc| {
+            let hs: Vec<_> = (0..jobs)
+                .map(|_| {
+                    sc.spawn(|| {
+                        let mut agent = RouteFollowAgent;
+                        let mut game = 0.0;
+                        loop {
+                            let k = next.fetch_add(1, Ordering::Relaxed);
+                            let Some(&(route, seed)) = runs.get(k) else { break };
+                            let mut cfg = RunConfig {
+                                world: WorldConfig { vehicles: 60, walkers: 40, ..WorldConfig::default() },
+                                ..RunConfig::default()
+                            };
+                            cfg.world.seed = seed;
+                            let r = run_route(&ctx, &plans[route], "RouteScenario_0_rep0", 0, &mut agent, &cfg).expect("run");
+                            game += r.record.meta.duration_game;
+                        }
+                        game
+                    })
+                })
+                .collect();
+            hs.into_iter().map(|h| h.join().expect("worker")).sum()
+        });
         let s = t0.elapsed().as_secs_f64();
-        let game: f64 = o
-            .results
-            .checkpoint
-            .records
-            .iter()
-            .map(|r| r.meta.duration_game)
-            .sum();
-        println!(
-            "eval {} Town01 route runs, jobs={jobs}: {s:.2} s wall ({game:.0} s of game time)",
-            o.results.checkpoint.records.len()
-        );
+        println!("{} Town01 route runs (ego + 60 vehicles + 40 pedestrians), {jobs} thread(s): {s:.2} s wall, {game:.0} s of game time", runs.len());
         times.push(s);
     }
-    println!("parallel scaling on 2 jobs: {:.2}x", times[0] / times[1]);
-    let _ = std::fs::remove_file(out);
+    println!("parallel scaling on 2 threads: {:.2}x", times[0] / times[1]);
 }

@@ -66,9 +66,23 @@ fn main() {
     println!("start: RSS {start} KiB after 20000 warm-up steps");
     let t0 = std::time::Instant::now();
     let mut collisions = 0usize;
+    let slots = w.context().vehicle_slots.clone();
+    let mut stuck = 0u32;
+    let mut teleports = 0usize;
     for i in 1..=steps {
         let c = lane_follow(&w, 8.0);
-        collisions += w.step(c).collisions.len();
+        let hit = !w.step(c).collisions.is_empty();
+        collisions += hit as usize;
+        // The simple follower cuts corners and can pin itself against a pole: after 5 s
+        // stuck, put the ego on another lane slot (the soak is about memory, not driving).
+        stuck = if w.ego().speed_mps.abs() < 0.1 { stuck + 1 } else { 0 };
+        if stuck > 100 || w.ego_lane().is_none() {
+            let (p, d, _, _) = slots[(i as usize * 7919) % slots.len()];
+            let (pt, yaw, _) = w.graph().path(p).pose_at(d, 0);
+            w.set_ego_pose(pt[0], pt[1], pt[2], yaw);
+            stuck = 0;
+            teleports += 1;
+        }
         w.snapshot_into(&mut snap);
         if i % 250_000 == 0 {
             println!(
@@ -80,8 +94,9 @@ fn main() {
     }
     let end = rss_kib();
     println!(
-        "end: RSS {end} KiB after {steps} steps in {:.1} s; growth {:+.2} %; ego collisions seen {collisions}",
+        "end: RSS {end} KiB after {steps} steps in {:.1} s ({:.0} steps/s incl. snapshots); growth {:+.2} %; ticks with ego collisions {collisions}, ego re-placements {teleports}",
         t0.elapsed().as_secs_f64(),
+        steps as f64 / t0.elapsed().as_secs_f64(),
         (end as f64 - start as f64) / start as f64 * 100.0
     );
 }
