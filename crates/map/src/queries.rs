@@ -576,27 +576,32 @@ impl Map {
     }
 }
 
-/// Lane-change permission from the two border marks. Checked against CARLA on the six
-/// towns (which use only "both" and "none"): the outer mark (own record) gates a change to
-/// the driver's right, the inner mark (inner neighbour's record) a change to the left.
-/// "increase"/"decrease" follow OpenDRIVE (towards higher / lower lane id), seen from the
-/// lane's driving direction; a missing record does not forbid.
+/// Lane-change permission from the two border marks, as libcarla answers it (probed with
+/// `carla.Map`: the six towns use only "both"/"none"; increase/decrease from hand-made maps):
+/// each mark's `laneChange` is increase = 1, decrease = 2, both = 3, none = 0 (a missing
+/// record counts as both); lanes driving against s (id > 0) swap 1 and 2; then a mark with
+/// bit 1 set permits crossing it, whichever side the lane is on. So on the right side
+/// "increase" opens a line both ways and "decrease" closes it; on the left side the reverse.
+/// The lane's own mark (outer border) gates Right, the inner neighbour's mark gates Left.
 pub(crate) fn lane_change_of(
     lane_id: i32,
     outer: Option<&crate::model::RoadMark>,
     inner: Option<&crate::model::RoadMark>,
 ) -> LaneChange {
-    let allows = |m: Option<&crate::model::RoadMark>, towards_higher_id: bool| match m
-        .map(|m| m.lane_change.as_str())
-    {
-        None | Some("both") => true,
-        Some("increase") => towards_higher_id,
-        Some("decrease") => !towards_higher_id,
-        Some(_) => false,
+    let bits = |m: Option<&crate::model::RoadMark>| -> u8 {
+        let b = match m.map(|m| m.lane_change.as_str()) {
+            None | Some("both") => 3,
+            Some("increase") => 1,
+            Some("decrease") => 2,
+            Some(_) => 0,
+        };
+        if lane_id > 0 && (b == 1 || b == 2) {
+            3 - b
+        } else {
+            b
+        }
     };
-    // Right lanes: outward is lower id; left lanes: outward is higher id.
-    let outward_higher = lane_id > 0;
-    let right = allows(outer, outward_higher);
-    let left = allows(inner, !outward_higher);
+    let right = bits(outer) & 1 != 0;
+    let left = bits(inner) & 1 != 0;
     LaneChange::from_bits(right as u8 | (left as u8) << 1)
 }
