@@ -16,6 +16,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// The main job on the embedded default: generated town, routes, autopilot drive, scores.
+    Demo(cmd::demo::DemoArgs),
     /// Score Leaderboard 2.0 results JSON files: DS, IRS, RC, IP and per-km infractions.
     Score(cmd::score::ScoreArgs),
     /// OpenDRIVE maps: inspect, render, generate, and CARLA-compatible query outputs.
@@ -37,6 +39,7 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Demo(args) => cmd::demo::run(args),
         Command::Score(args) => cmd::score::run(args),
         Command::Map(args) => cmd::map::run(args),
         Command::Routes(args) => cmd::routes::run(args),

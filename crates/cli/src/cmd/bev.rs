@@ -71,12 +71,7 @@ fn parse_points(text: &str) -> anyhow::Result<Vec<Vec3>> {
 }
 
 /// The dense route of `id` in `file`, from the point nearest the ego on.
-fn planned_route(
-    map: &Map,
-    file: &PathBuf,
-    id: &str,
-    ego: (f64, f64),
-) -> anyhow::Result<Vec<Vec3>> {
+fn planned_route(map: &Map, file: &Path, id: &str, ego: (f64, f64)) -> anyhow::Result<Vec<Vec3>> {
     let routes = priboot_routes::read_route_file(file)?;
     let Some(route) = routes.route(id) else {
         bail!("{}: no route with id {id:?}", file.display());

@@ -1,8 +1,8 @@
 //! `priboot map ...`: one file per group of subcommands.
 
-mod generate;
-mod query;
-mod render;
+pub mod generate;
+pub mod query;
+pub mod render;
 
 use clap::{Args, Subcommand};
 

@@ -1,7 +1,7 @@
 //! `priboot routes ...`: inspect route files and plan their dense routes.
 
 mod dense;
-mod generate;
+pub mod generate;
 mod info;
 mod plan;
 
