@@ -8,7 +8,7 @@ use std::process::ExitCode;
 /// priboot: the PRIBOOT expert driver for CARLA Leaderboard 2.0, with its own map engine,
 /// simulator and Leaderboard 2.0 scorer.
 #[derive(Parser)]
-#[command(name = "priboot", version, about, long_about = None, propagate_version = true)]
+#[command(name = "priboot", version, propagate_version = true)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
