@@ -103,7 +103,7 @@ fn lane_graph_is_strongly_connected_without_dead_ends() {
             edges.push((a.lane_index as usize, b.lane_index as usize));
         }
         // Permitted lane changes to a same-direction driving lane of the same road.
-        for ws in by_lane(&map).values() {
+        for ws in by_lane(map).values() {
             let w = ws[ws.len() / 2];
             for (ok, other) in [
                 (w.lane_change.allows_right(), map.right_lane(&w)),
@@ -178,7 +178,7 @@ fn waypoints_cover_every_road_and_junction_flags_match_the_file() {
 fn lane_changes_only_between_same_direction_lanes() {
     let (_, map) = town(1);
     let mut multi = 0;
-    for ws in by_lane(&map).values() {
+    for ws in by_lane(map).values() {
         let w = ws[ws.len() / 2];
         if w.is_junction {
             assert_eq!(
