@@ -6,16 +6,29 @@ use priboot_map::{LaneType, Location, Map};
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
-fn best<T>(runs: usize, mut f: impl FnMut() -> T) -> (Duration, T) {
+/// This thread's time on a CPU (Linux `/proc/thread-self/schedstat`), ns: on a shared,
+/// loaded machine it leaves out the time spent waiting for a core. 0 where unavailable.
+fn cpu_ns() -> u64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next().and_then(|v| v.parse().ok()))
+        .unwrap_or(0)
+}
+
+/// Best wall time, and mean CPU time, over `runs` (the kernel's CPU clock for a thread
+/// advances in scheduler ticks, so one short run can read 0: the mean over all runs is used).
+fn best<T>(runs: usize, mut f: impl FnMut() -> T) -> ((Duration, Duration), T) {
     let mut b = Duration::MAX;
     let mut last = None;
+    let c0 = cpu_ns();
     for _ in 0..runs {
         let t = Instant::now();
         let r = black_box(f());
         b = b.min(t.elapsed());
         last = Some(r);
     }
-    (b, last.expect("runs > 0"))
+    let c = Duration::from_nanos(cpu_ns().saturating_sub(c0) / runs as u64);
+    ((b, c), last.expect("runs > 0"))
 }
 
 /// Deterministic query points: half near lane centres (within 8 m), half over the bounds.
@@ -60,7 +73,7 @@ fn main() {
     for f in files {
         let text = std::fs::read_to_string(&f).unwrap_or_else(|e| panic!("{f}: {e}"));
         let (t_build, map) = best(7, || Map::from_xodr_str(&f, &text).expect("map builds"));
-        let (t_gen, wps) = best(7, || map.generate_waypoints(2.0));
+        let (t_gen, wps) = best(50, || map.generate_waypoints(2.0));
         let qs = queries(&map, 20_000);
         let (t_q, hits) = best(5, || {
             qs.iter()
@@ -78,15 +91,21 @@ fn main() {
                 .filter_map(|w| map.waypoint_xodr(w.road_id, w.lane_id, w.s))
                 .count()
         });
+        let ms = |d: Duration| d.as_secs_f64() * 1e3;
+        let ns_per = |d: Duration, n: usize| d.as_secs_f64() * 1e9 / n as f64;
         println!(
-            "map={f} build_ms={:.2} generate_waypoints_2_ms={:.3} waypoints={} get_waypoint_ns={:.0} get_waypoint_near_ns={:.0} queries={} hits={hits} waypoint_xodr_ns={:.0} chords={}",
-            t_build.as_secs_f64() * 1e3,
-            t_gen.as_secs_f64() * 1e3,
+            "map={f} build_ms={:.2} build_cpu_ms={:.2} generate_waypoints_2_ms={:.3} generate_waypoints_2_cpu_ms={:.3} waypoints={} get_waypoint_ns={:.0} get_waypoint_cpu_ns={:.0} get_waypoint_near_ns={:.0} get_waypoint_near_cpu_ns={:.0} queries={} hits={hits} waypoint_xodr_ns={:.0} chords={}",
+            ms(t_build.0),
+            ms(t_build.1),
+            ms(t_gen.0),
+            ms(t_gen.1),
             wps.len(),
-            t_q.as_secs_f64() * 1e9 / qs.len() as f64,
-            t_near.as_secs_f64() * 1e9 / near.len() as f64,
+            ns_per(t_q.0, qs.len()),
+            ns_per(t_q.1, qs.len()),
+            ns_per(t_near.0, near.len()),
+            ns_per(t_near.1, near.len()),
             qs.len(),
-            t_x.as_secs_f64() * 1e9 / wps.len() as f64,
+            ns_per(t_x.0, wps.len()),
             map.index_segments()
         );
     }
