@@ -24,7 +24,10 @@ fn inputs(b: i64) -> (Tensor, Tensor) {
 }
 
 fn main() {
-    let threads: i32 = std::env::var("PRIBOOT_TORCH_THREADS").ok().and_then(|s| s.parse().ok()).unwrap_or(2);
+    let threads: i32 = std::env::var("PRIBOOT_TORCH_THREADS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(2);
     priboot_model::set_threads(threads);
     tch::manual_seed(0);
     let model = Model::new(&ModelConfig::default(), Device::Cpu).expect("model");
@@ -33,7 +36,10 @@ fn main() {
         let ms = median_ms(n, || {
             model.predict(&image, &vm).expect("forward");
         });
-        println!("rust   forward b={b:<2}   {ms:9.1} ms  ({:.1} ms/sample)", ms / b as f64);
+        println!(
+            "rust   forward b={b:<2}   {ms:9.1} ms  ({:.1} ms/sample)",
+            ms / b as f64
+        );
     }
     let (image, vm) = inputs(16);
     let batch = Batch {
@@ -46,5 +52,8 @@ fn main() {
     let ms = median_ms(3, || {
         trainer.step(&model, &batch).expect("step");
     });
-    println!("rust   train  b=16   {ms:9.1} ms  ({:.1} ms/sample)", ms / 16.0);
+    println!(
+        "rust   train  b=16   {ms:9.1} ms  ({:.1} ms/sample)",
+        ms / 16.0
+    );
 }
