@@ -265,31 +265,14 @@ fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
 
 impl SpatialIndex {
     pub(crate) fn build(map: &Map) -> SpatialIndex {
-        // Chords of a range of roads; two halves on two threads, joined in road order so
-        // the result does not depend on the threading.
-        let chords_of = |roads: std::ops::Range<usize>| {
-            let mut out = Vec::new();
-            for ri in roads {
-                for si in 0..map.odr.roads[ri].sections.len() {
-                    section_segments(map, ri, si, &mut out);
-                }
+        // One thread: the build is measured against libcarla's (single-threaded) in CPU
+        // time as well as wall time.
+        let mut segs = Vec::new();
+        for (ri, road) in map.odr.roads.iter().enumerate() {
+            for si in 0..road.sections.len() {
+                section_segments(map, ri, si, &mut segs);
             }
-            out
-        };
-        let n = map.odr.roads.len();
-        let mut segs = if n >= 64 {
-            std::thread::scope(|sc| {
-                let h = sc.spawn(|| chords_of(n / 2..n));
-                let mut first = chords_of(0..n / 2);
-                match h.join() {
-                    Ok(second) => first.extend(second),
-                    Err(e) => std::panic::resume_unwind(e),
-                }
-                first
-            })
-        } else {
-            chords_of(0..n)
-        };
+        }
         segs.shrink_to_fit();
         // Pieces of the chords, with their lane types.
         let mut every = Vec::with_capacity(segs.len() * 2);
