@@ -132,10 +132,8 @@ pub(crate) fn parse(file: &str, text: &str) -> Result<OpenDrive, MapError> {
 }
 
 fn memchr_newlines(text: &str) -> impl Iterator<Item = usize> + '_ {
-    text.bytes()
-        .enumerate()
-        .filter(|&(_, b)| b == b'\n')
-        .map(|(i, _)| i + 1)
+    // match_indices on a char searches with memchr (SIMD), unlike a byte-by-byte filter.
+    text.match_indices('\n').map(|(i, _)| i + 1)
 }
 
 fn parse_contact(cx: &Ctx, n: Node, v: &str) -> Result<ContactPoint, MapError> {
