@@ -5,6 +5,7 @@ Lite0) with the authors' module names, so its state_dict keys are the ones the R
 
   parity OUT_DIR [--backbone b0|lite0] [--seed N] [--batch N] [--size PX]
       writes config.json + model.safetensors (random weights, randomised BN statistics),
+      backbone.pth (the backbone's state_dict, torch.save zip format),
       io.safetensors (inputs, eval outputs, one AdamW training step's loss and the eval
       outputs after it) and after_step.safetensors (all weights after that step).
   imagenet LITE0_PTH
@@ -116,6 +117,8 @@ def parity(args):
                 if v.is_floating_point()}
 
     save_file(state(), f"{args.out}/model.safetensors")
+    # The backbone alone as torch.save writes it (zip .pth, torchvision/lite key names).
+    torch.save(model.image_encoder.encoder.state_dict(), f"{args.out}/backbone.pth")
     with open(f"{args.out}/config.json", "w") as f:
         json.dump(cfg, f, indent=2)
     model.eval()

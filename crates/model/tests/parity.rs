@@ -29,6 +29,26 @@ fn parity(backbone: &str) {
         .collect();
     let model = Model::load(&dir, Device::Cpu).expect("load the Python weights");
 
+    // The backbone's own torch.save .pth loads by its native key names too.
+    let mut fresh = Model::new(model.config(), Device::Cpu).unwrap();
+    let report = fresh
+        .load_backbone(&dir.join("backbone.pth"))
+        .expect("load backbone.pth");
+    let (ours, theirs) = (model.vs.variables(), fresh.vs.variables());
+    let mut compared = 0;
+    for (name, v) in ours
+        .iter()
+        .filter(|(k, _)| k.starts_with(priboot_model::model::BACKBONE_PREFIX))
+    {
+        assert_eq!(
+            max_abs_diff(v, &theirs[name]),
+            0.0,
+            "{name} differs after load_backbone"
+        );
+        compared += 1;
+    }
+    assert_eq!(compared, report.loaded);
+
     let pred = model.predict(&io["image"], &io["vm"]).unwrap();
     let d_wp = max_abs_diff(&pred.waypoints, &io["eval_wp"]);
     let d_sp = max_abs_diff(&pred.speed, &io["eval_speed"]);
