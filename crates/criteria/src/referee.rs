@@ -754,7 +754,7 @@ mod tests {
             r#""red_light":[],"stop_infraction":[],"outside_route_lanes":[],"min_speed_infractions":[],"#,
             r#""yield_emergency_vehicle_infractions":[],"scenario_timeouts":[],"route_dev":[],"#,
             r#""vehicle_blocked":[],"route_timeout":[]},"#,
-            r#""scores":{"score_route":100.0,"score_penalty":1.0,"score_composed":100.0},"#,
+            r#""scores":{"score_route":100,"score_penalty":1.0,"score_composed":100.0},"#,
             r#""meta":{"route_length":300.118,"duration_game":"#,
         );
         let expected = format!(
