@@ -137,7 +137,10 @@ impl MbConv {
         let h = self.se.forward(&h);
         let h = self.project.forward_t(&h, train);
         if self.residual {
-            stochastic_depth(h, self.drop_p, train) + x
+            // In-place residual add, as torchvision's `result += input`.
+            let mut h = stochastic_depth(h, self.drop_p, train);
+            h += x;
+            h
         } else {
             h
         }

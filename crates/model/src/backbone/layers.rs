@@ -11,11 +11,13 @@ pub enum Act {
 }
 
 impl Act {
-    pub fn apply(self, x: Tensor) -> Tensor {
+    /// In place, as torchvision's `inplace=True` activations: it saves one activation-sized
+    /// allocation per layer, and autograd allows it (BN's backward does not need its output).
+    pub fn apply(self, mut x: Tensor) -> Tensor {
         match self {
             Act::None => x,
-            Act::Silu => x.silu(),
-            Act::Relu6 => x.clamp(0.0, 6.0),
+            Act::Silu => x.silu_(),
+            Act::Relu6 => x.clamp_(0.0, 6.0),
         }
     }
 }

@@ -85,7 +85,10 @@ impl LiteBlock {
             .project
             .forward_t(&self.depthwise.forward_t(&h, train), train);
         if self.residual {
-            stochastic_depth(h, self.drop_p, train) + x
+            // In-place residual add, as torchvision's `result += input`.
+            let mut h = stochastic_depth(h, self.drop_p, train);
+            h += x;
+            h
         } else {
             h
         }
