@@ -173,8 +173,9 @@ fn town01_scripted_route_finishes_perfect() {
     ];
     let at: Vec<usize> = keys.iter().map(|k| json.find(k).unwrap()).collect();
     assert!(at.windows(2).all(|w| w[0] < w[1]), "key order: {json}");
-    assert!(json
-        .contains(r#""scores":{"score_route":100,"score_penalty":1.0,"score_composed":100.0}"#));
+    assert!(
+        json.contains(r#""scores":{"score_route":100,"score_penalty":1.0,"score_composed":100.0}"#)
+    );
     let rescored = score_route(&rec, &ScoringRules::default());
     assert_eq!(rescored.driving_score, 100.0);
 }

@@ -28,7 +28,6 @@ pub use dense::{
 };
 pub use error::RouteFileError;
 pub use generate::{generate_routes, RouteGenError, RouteGenSpec};
-pub use write::write_route_file;
 pub use gps::{location_to_gps, GeoReference, GpsPoint};
 pub use model::{
     Param, ParamValue, Route, RouteFile, ScenarioConfig, TriggerPoint, WeatherKeyframe,
@@ -37,3 +36,4 @@ pub use network::RoadNetwork;
 pub use parse::{parse_route_file, read_route_file};
 pub use planner::{PlanError, RoutePlanner, RESOLUTION_M};
 pub use priboot_map::Location;
+pub use write::write_route_file;

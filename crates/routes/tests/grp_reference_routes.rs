@@ -78,7 +78,14 @@ fn random_long_routes_match_carla_planner() {
                     let l = w.transform.location;
                     t.push_str(&format!(
                         "{:.6},{:.6},{:.6},{},{},{},{:.6},{}\n",
-                        l.x, l.y, l.z, w.road_id, w.section_id, w.lane_id, w.s, p.option.name()
+                        l.x,
+                        l.y,
+                        l.z,
+                        w.road_id,
+                        w.section_id,
+                        w.lane_id,
+                        w.s,
+                        p.option.name()
                     ));
                 }
                 std::fs::create_dir_all(&d).unwrap();

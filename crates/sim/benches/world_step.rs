@@ -73,7 +73,8 @@ fn main() {
     // Parallel scaling: the same 16 route runs (Town01's 4 Bench2Drive routes x 4 seeds)
     // on 1 and on 2 worker threads, map and plans prepared beforehand (what `priboot eval
     // --jobs` parallelises: whole routes, one world and one agent per thread).
-    let file = read_route_file(Path::new(&format!("{DATA}/routes/bench2drive220.xml"))).expect("routes");
+    let file =
+        read_route_file(Path::new(&format!("{DATA}/routes/bench2drive220.xml"))).expect("routes");
     let map = priboot_map::Map::from_file(format!("{DATA}/maps/Town01.xodr")).expect("Town01");
     let ctx = Arc::new(MapContext::new(Arc::new(map)));
     let planner = RoutePlanner::new(&*ctx.map);
@@ -96,13 +97,27 @@ fn main() {
                         let mut game = 0.0;
                         loop {
                             let k = next.fetch_add(1, Ordering::Relaxed);
-                            let Some(&(route, seed)) = runs.get(k) else { break };
+                            let Some(&(route, seed)) = runs.get(k) else {
+                                break;
+                            };
                             let mut cfg = RunConfig {
-                                world: WorldConfig { vehicles: 60, walkers: 40, ..WorldConfig::default() },
+                                world: WorldConfig {
+                                    vehicles: 60,
+                                    walkers: 40,
+                                    ..WorldConfig::default()
+                                },
                                 ..RunConfig::default()
                             };
                             cfg.world.seed = seed;
-                            let r = run_route(&ctx, &plans[route], "RouteScenario_0_rep0", 0, &mut agent, &cfg).expect("run");
+                            let r = run_route(
+                                &ctx,
+                                &plans[route],
+                                "RouteScenario_0_rep0",
+                                0,
+                                &mut agent,
+                                &cfg,
+                            )
+                            .expect("run");
                             game += r.record.meta.duration_game;
                         }
                         game

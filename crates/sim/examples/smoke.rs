@@ -47,10 +47,19 @@ fn main() {
         w.statics().len()
     );
     for st in w.statics() {
-        if let Some(lp) = w.graph().locate(st.pose[0], st.pose[1], None, priboot_map::LaneType::DRIVING, 5.0) {
+        if let Some(lp) = w.graph().locate(
+            st.pose[0],
+            st.pose[1],
+            None,
+            priboot_map::LaneType::DRIVING,
+            5.0,
+        ) {
             let p = w.graph().path(lp.path);
             if lp.lateral.abs() < 0.5 * p.width + st.extent[1] {
-                println!("static {} {} inside lane road {} lane {} lateral {:.2} width {:.2}", st.id, st.type_id, p.road_id, p.lane_id, lp.lateral, p.width);
+                println!(
+                    "static {} {} inside lane road {} lane {} lateral {:.2} width {:.2}",
+                    st.id, st.type_id, p.road_id, p.lane_id, lp.lateral, p.width
+                );
             }
         }
     }

@@ -75,7 +75,11 @@ fn main() {
         collisions += hit as usize;
         // The simple follower cuts corners and can pin itself against a pole: after 5 s
         // stuck, put the ego on another lane slot (the soak is about memory, not driving).
-        stuck = if w.ego().speed_mps.abs() < 0.1 { stuck + 1 } else { 0 };
+        stuck = if w.ego().speed_mps.abs() < 0.1 {
+            stuck + 1
+        } else {
+            0
+        };
         if stuck > 100 || w.ego_lane().is_none() {
             let (p, d, _, _) = slots[(i as usize * 7919) % slots.len()];
             let (pt, yaw, _) = w.graph().path(p).pose_at(d, 0);
