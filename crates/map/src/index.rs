@@ -2,6 +2,11 @@
 //! (so that `get_waypoint` lands where CARLA's does): each lane is cut into chords where
 //! its heading has turned by more than 1.8 degrees (every 1 m tested), straight lanes are one
 //! chord. Nearest chord in 3-D, then the along-chord distance (2-D) is walked on the lane.
+//!
+//! Memory: the chords are the only geometry kept (their ends are single precision, as in
+//! libcarla's tree, so they are stored as f32 without loss); the grids list chord indices per
+//! cell, and the 4 m pieces that decide which cells a chord touches are recomputed, never
+//! stored. A 10 km town has ~0.44 M chords and ~1.8 M pieces.
 
 use std::sync::OnceLock;
 
@@ -15,16 +20,18 @@ use crate::types::{LaneType, Location};
 /// One chord of a lane centre between two waypoint s values.
 #[derive(Clone, Debug)]
 pub(crate) struct Segment {
-    pub a: [f64; 3],
-    pub b: [f64; 3],
+    /// Chord ends, CARLA frame (already rounded to f32 when computed).
+    pub a: [f32; 3],
+    pub b: [f32; 3],
     pub lane: u32,
     pub s_start: f64,
     pub s_end: f64,
 }
 
-/// A piece (at most `PIECE_M` long) of a chord: what the R-trees hold. Long chords (straight
-/// lanes are one chord) would have huge boxes and defeat the tree's pruning; the nearest
-/// piece lies on the nearest chord, at the same distance.
+/// A piece (at most `PIECE_M` long) of a chord: what the R-trees hold, and what decides the
+/// grid cells a chord is listed in. Long chords (straight lanes are one chord) would have
+/// huge boxes and defeat the tree's pruning; the nearest piece lies on the nearest chord, at
+/// the same distance.
 #[derive(Clone, Debug)]
 pub(crate) struct Piece {
     a: [f64; 3],
@@ -61,48 +68,79 @@ fn dist2(a: &[f64; 3], b: &[f64; 3], p: &[f64; 3]) -> f64 {
     e[0] * e[0] + e[1] * e[1] + e[2] * e[2]
 }
 
+#[inline]
+fn f64x3(p: [f32; 3]) -> [f64; 3] {
+    [p[0] as f64, p[1] as f64, p[2] as f64]
+}
+
+/// A point whose coordinates are already f32 values, stored as f32 (lossless).
+#[inline]
+fn f32x3(p: [f64; 3]) -> [f32; 3] {
+    debug_assert!(p.iter().all(|&v| v as f32 as f64 == v || !v.is_finite()));
+    [p[0] as f32, p[1] as f32, p[2] as f32]
+}
+
 impl Segment {
+    /// The chord's ends in f64.
+    #[inline]
+    fn ends(&self) -> ([f64; 3], [f64; 3]) {
+        (f64x3(self.a), f64x3(self.b))
+    }
+
     /// Squared 3-D distance from p to the chord.
-    #[allow(dead_code)]
+    #[inline]
     fn dist2(&self, p: &[f64; 3]) -> f64 {
-        let d = [
-            self.b[0] - self.a[0],
-            self.b[1] - self.a[1],
-            self.b[2] - self.a[2],
-        ];
-        let w = [p[0] - self.a[0], p[1] - self.a[1], p[2] - self.a[2]];
-        let l2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-        let t = if l2 > 0.0 {
-            ((w[0] * d[0] + w[1] * d[1] + w[2] * d[2]) / l2).clamp(0.0, 1.0)
-        } else {
-            0.0
+        let (a, b) = self.ends();
+        dist2(&a, &b, p)
+    }
+
+    /// Calls `f(a, b)` for each piece of the chord, in order (the last piece ends exactly at
+    /// `b`).
+    fn pieces(&self, mut f: impl FnMut([f64; 3], [f64; 3])) {
+        let (a, b) = self.ends();
+        let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
+        let n = ((len / PIECE_M).ceil() as usize).max(1);
+        let lerp = |t: f64| {
+            if t >= 1.0 {
+                return b;
+            }
+            [
+                a[0] + t * (b[0] - a[0]),
+                a[1] + t * (b[1] - a[1]),
+                a[2] + t * (b[2] - a[2]),
+            ]
         };
-        let e = [w[0] - t * d[0], w[1] - t * d[1], w[2] - t * d[2]];
-        e[0] * e[0] + e[1] * e[1] + e[2] * e[2]
+        for j in 0..n {
+            f(lerp(j as f64 / n as f64), lerp((j + 1) as f64 / n as f64));
+        }
     }
 
     /// libcarla's along-segment distance of p's projection, in the ground plane, clamped.
     pub fn along_2d(&self, p: &Location) -> f64 {
-        let (dx, dy) = (self.b[0] - self.a[0], self.b[1] - self.a[1]);
+        let (a, b) = self.ends();
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
         let l2 = dx * dx + dy * dy;
         if l2 == 0.0 {
             return 0.0;
         }
-        let t = ((p.x - self.a[0]) * dx + (p.y - self.a[1]) * dy) / l2;
+        let t = ((p.x - a[0]) * dx + (p.y - a[1]) * dy) / l2;
         t.clamp(0.0, 1.0) * l2.sqrt()
     }
 }
 
-/// One R-tree per lane type present (a type filter then costs one tree walk, not a scan).
+/// A uniform grid over all chords, one per lane type present (a type filter then costs one
+/// grid walk, not a scan), and R-trees as the fallback for far queries.
 #[derive(Debug, Default)]
 pub(crate) struct SpatialIndex {
     chords: Vec<Segment>,
+    /// Lane-type bits of each chord's lane.
+    types: Vec<u32>,
     /// R-trees (per lane type, and one over every piece), built on the first query the
     /// grid cannot answer: far-from-lane queries are rare, and the build stays cheap.
     trees: OnceLock<Trees>,
     present: u32,
-    /// Grid over every piece, and one per lane type present (a driving query then scans
-    /// driving pieces only).
+    /// Grid over every chord, and one per lane type present (a driving query then scans
+    /// driving chords only).
     grid: Grid,
     type_grids: Vec<(u32, Grid)>,
 }
@@ -113,21 +151,19 @@ struct Trees {
     all: RTree<Piece>,
 }
 
-/// Uniform 2-D grid over the pieces: answers near-lane queries (the per-tick case) by
+/// Uniform 2-D grid over the chords: answers near-lane queries (the per-tick case) by
 /// scanning a few cells; farther queries fall back to the R-trees. Same answer either way:
-/// the nearest piece in 3-D (ties may resolve differently).
+/// the nearest chord in 3-D (ties may resolve differently). A cell lists each chord one of
+/// whose pieces' boxes meets it.
 #[derive(Debug, Default)]
 struct Grid {
     x0: f64,
     y0: f64,
     nx: i64,
     ny: i64,
-    /// CSR: cell c holds items[start[c]..start[c + 1]] (piece indices into `pieces`).
+    /// CSR: cell c holds items[start[c]..start[c + 1]] (chord indices, ascending).
     start: Vec<u32>,
     items: Vec<u32>,
-    pieces: Vec<Piece>,
-    /// Lane-type bits of each piece.
-    types: Vec<u32>,
 }
 
 const CELL_M: f64 = 5.0;
@@ -135,37 +171,50 @@ const CELL_M: f64 = 5.0;
 const MAX_RINGS: i64 = 8;
 
 impl Grid {
-    fn build(pieces: Vec<Piece>, types: Vec<u32>) -> Grid {
-        if pieces.is_empty() {
-            return Grid::default();
-        }
+    /// A grid over the chords whose type bits equal `only` (any chord with `None`).
+    fn build(chords: &[Segment], types: &[u32], only: Option<u32>) -> Grid {
+        let keep = |i: usize| only.is_none_or(|t| types[i] == t);
         let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
-        for p in &pieces {
-            x0 = x0.min(p.a[0].min(p.b[0]));
-            y0 = y0.min(p.a[1].min(p.b[1]));
-            x1 = x1.max(p.a[0].max(p.b[0]));
-            y1 = y1.max(p.a[1].max(p.b[1]));
+        let mut any = false;
+        for (i, c) in chords.iter().enumerate() {
+            if !keep(i) {
+                continue;
+            }
+            any = true;
+            let (a, b) = c.ends();
+            x0 = x0.min(a[0].min(b[0]));
+            y0 = y0.min(a[1].min(b[1]));
+            x1 = x1.max(a[0].max(b[0]));
+            y1 = y1.max(a[1].max(b[1]));
+        }
+        if !any {
+            return Grid::default();
         }
         let nx = ((x1 - x0) / CELL_M).floor() as i64 + 1;
         let ny = ((y1 - y0) / CELL_M).floor() as i64 + 1;
         let cell = |v: f64, o: f64, n: i64| (((v - o) / CELL_M).floor() as i64).clamp(0, n - 1);
-        let mut counts = vec![0u32; (nx * ny) as usize + 1];
-        let span = |p: &Piece| {
-            let (cx0, cx1) = (
-                cell(p.a[0].min(p.b[0]), x0, nx),
-                cell(p.a[0].max(p.b[0]), x0, nx),
-            );
-            let (cy0, cy1) = (
-                cell(p.a[1].min(p.b[1]), y0, ny),
-                cell(p.a[1].max(p.b[1]), y0, ny),
-            );
-            (cx0, cx1, cy0, cy1)
+        // The distinct cells the pieces of chord `c` touch, into `cells`.
+        let cells_of = |c: &Segment, cells: &mut Vec<u32>| {
+            cells.clear();
+            c.pieces(|a, b| {
+                let (cx0, cx1) = (cell(a[0].min(b[0]), x0, nx), cell(a[0].max(b[0]), x0, nx));
+                let (cy0, cy1) = (cell(a[1].min(b[1]), y0, ny), cell(a[1].max(b[1]), y0, ny));
+                for cy in cy0..=cy1 {
+                    for cx in cx0..=cx1 {
+                        cells.push((cy * nx + cx) as u32);
+                    }
+                }
+            });
+            cells.sort_unstable();
+            cells.dedup();
         };
-        for p in &pieces {
-            let (cx0, cx1, cy0, cy1) = span(p);
-            for cy in cy0..=cy1 {
-                for cx in cx0..=cx1 {
-                    counts[(cy * nx + cx) as usize + 1] += 1;
+        let mut cells = Vec::new();
+        let mut counts = vec![0u32; (nx * ny) as usize + 1];
+        for (i, c) in chords.iter().enumerate() {
+            if keep(i) {
+                cells_of(c, &mut cells);
+                for &k in &cells {
+                    counts[k as usize + 1] += 1;
                 }
             }
         }
@@ -174,13 +223,12 @@ impl Grid {
         }
         let mut fill = counts.clone();
         let mut items = vec![0u32; *counts.last().unwrap() as usize];
-        for (i, p) in pieces.iter().enumerate() {
-            let (cx0, cx1, cy0, cy1) = span(p);
-            for cy in cy0..=cy1 {
-                for cx in cx0..=cx1 {
-                    let c = (cy * nx + cx) as usize;
-                    items[fill[c] as usize] = i as u32;
-                    fill[c] += 1;
+        for (i, c) in chords.iter().enumerate() {
+            if keep(i) {
+                cells_of(c, &mut cells);
+                for &k in &cells {
+                    items[fill[k as usize] as usize] = i as u32;
+                    fill[k as usize] += 1;
                 }
             }
         }
@@ -191,14 +239,18 @@ impl Grid {
             ny,
             start: counts,
             items,
-            pieces,
-            types,
         }
     }
 
-    /// Nearest piece whose type bits meet `mask`, if certain within `MAX_RINGS` rings.
-    fn nearest(&self, q: &[f64; 3], mask: u32) -> Option<Option<&Piece>> {
-        if self.pieces.is_empty() {
+    /// Nearest chord whose type bits meet `mask`, if certain within `MAX_RINGS` rings.
+    fn nearest(
+        &self,
+        chords: &[Segment],
+        types: &[u32],
+        q: &[f64; 3],
+        mask: u32,
+    ) -> Option<Option<u32>> {
+        if self.items.is_empty() {
             return Some(None);
         }
         let cx = (((q[0] - self.x0) / CELL_M).floor() as i64).clamp(0, self.nx - 1);
@@ -215,11 +267,13 @@ impl Grid {
                     if x >= 0 && x < self.nx {
                         let c = (y * self.nx + x) as usize;
                         for &i in &self.items[self.start[c] as usize..self.start[c + 1] as usize] {
-                            if self.types[i as usize] & mask == 0 {
+                            if types[i as usize] & mask == 0 {
                                 continue;
                             }
-                            let p = &self.pieces[i as usize];
-                            let d = dist2(&p.a, &p.b, q);
+                            // The chord's distance is its nearest piece's: a chord listed
+                            // here is measured whole, which can only lower `best` to a true
+                            // distance.
+                            let d = chords[i as usize].dist2(q);
                             if best.is_none_or(|(bi, bd)| d < bd || (d == bd && i < bi)) {
                                 best = Some((i, d));
                             }
@@ -229,7 +283,8 @@ impl Grid {
                     x += if edge || r == 0 { 1 } else { 2 * r };
                 }
             }
-            // Anything outside the (2r+1)^2 block is at least `lb` away (2-D bound).
+            // Any chord with no piece inside the (2r+1)^2 block is at least `lb` away (2-D
+            // bound); every chord with one inside was measured.
             let bx0 = self.x0 + (cx - r) as f64 * CELL_M;
             let bx1 = self.x0 + (cx + r + 1) as f64 * CELL_M;
             let by0 = self.y0 + (cy - r) as f64 * CELL_M;
@@ -239,13 +294,17 @@ impl Grid {
                 cx - r <= 0 && cy - r <= 0 && cx + r >= self.nx - 1 && cy + r >= self.ny - 1;
             if let Some((i, d)) = best {
                 if covered || (lb > 0.0 && d <= lb * lb) {
-                    return Some(Some(&self.pieces[i as usize]));
+                    return Some(Some(i));
                 }
             } else if covered {
                 return Some(None);
             }
         }
         None
+    }
+
+    fn heap_bytes(&self) -> usize {
+        (self.start.capacity() + self.items.capacity()) * 4
     }
 }
 
@@ -274,55 +333,22 @@ impl SpatialIndex {
             }
         }
         segs.shrink_to_fit();
-        // Pieces of the chords, with their lane types.
-        let mut every = Vec::with_capacity(segs.len() * 2);
-        let mut every_types = Vec::with_capacity(segs.len() * 2);
-        let mut present = 0;
-        for (ci, s) in segs.iter().enumerate() {
-            let lt = map.lanes[s.lane as usize].lane_type;
-            present |= lt.0;
-            let len =
-                ((s.b[0] - s.a[0]).powi(2) + (s.b[1] - s.a[1]).powi(2) + (s.b[2] - s.a[2]).powi(2))
-                    .sqrt();
-            let n = ((len / PIECE_M).ceil() as usize).max(1);
-            let lerp = |f: f64| {
-                if f >= 1.0 {
-                    return s.b;
-                }
-                [
-                    s.a[0] + f * (s.b[0] - s.a[0]),
-                    s.a[1] + f * (s.b[1] - s.a[1]),
-                    s.a[2] + f * (s.b[2] - s.a[2]),
-                ]
-            };
-            for j in 0..n {
-                every.push(Piece {
-                    a: lerp(j as f64 / n as f64),
-                    b: lerp((j + 1) as f64 / n as f64),
-                    chord: ci as u32,
-                });
-                every_types.push(lt.0);
-            }
-        }
-        let mut type_grids = Vec::new();
-        for bit in 0..32 {
-            let tb = 1u32 << bit;
-            if present & tb == 0 {
-                continue;
-            }
-            let (p, ty): (Vec<Piece>, Vec<u32>) = every
-                .iter()
-                .zip(&every_types)
-                .filter(|(_, &t)| t == tb)
-                .map(|(p, &t)| (p.clone(), t))
-                .unzip();
-            type_grids.push((tb, Grid::build(p, ty)));
-        }
+        let types: Vec<u32> = segs
+            .iter()
+            .map(|s| map.lanes[s.lane as usize].lane_type.0)
+            .collect();
+        let present = types.iter().fold(0, |a, &t| a | t);
+        let type_grids = (0..32)
+            .map(|bit| 1u32 << bit)
+            .filter(|tb| present & tb != 0)
+            .map(|tb| (tb, Grid::build(&segs, &types, Some(tb))))
+            .collect();
         SpatialIndex {
+            grid: Grid::build(&segs, &types, None),
             chords: segs,
+            types,
             trees: OnceLock::new(),
             present,
-            grid: Grid::build(every, every_types),
             type_grids,
         }
     }
@@ -330,18 +356,31 @@ impl SpatialIndex {
     fn trees(&self) -> &Trees {
         self.trees.get_or_init(|| {
             let mut by_type: Vec<(LaneType, Vec<Piece>)> = Vec::new();
-            for (p, &t) in self.grid.pieces.iter().zip(&self.grid.types) {
-                match by_type.iter().position(|(x, _)| x.0 == t) {
-                    Some(i) => by_type[i].1.push(p.clone()),
-                    None => by_type.push((LaneType(t), vec![p.clone()])),
-                }
+            let mut all = Vec::new();
+            for (ci, (c, &t)) in self.chords.iter().zip(&self.types).enumerate() {
+                let i = match by_type.iter().position(|(x, _)| x.0 == t) {
+                    Some(i) => i,
+                    None => {
+                        by_type.push((LaneType(t), Vec::new()));
+                        by_type.len() - 1
+                    }
+                };
+                c.pieces(|a, b| {
+                    let p = Piece {
+                        a,
+                        b,
+                        chord: ci as u32,
+                    };
+                    all.push(p.clone());
+                    by_type[i].1.push(p);
+                });
             }
             Trees {
                 by_type: by_type
                     .into_iter()
                     .map(|(t, v)| (t, RTree::bulk_load(v)))
                     .collect(),
-                all: RTree::bulk_load(self.grid.pieces.clone()),
+                all: RTree::bulk_load(all),
             }
         })
     }
@@ -353,14 +392,15 @@ impl SpatialIndex {
         if wanted == 0 {
             return None;
         }
+        let (chords, types) = (&self.chords[..], &self.types[..]);
         if wanted.is_power_of_two() {
             if let Some((_, g)) = self.type_grids.iter().find(|(t, _)| *t == wanted) {
-                if let Some(hit) = g.nearest(&q, mask.0) {
-                    return hit.map(|pc| &self.chords[pc.chord as usize]);
+                if let Some(hit) = g.nearest(chords, types, &q, mask.0) {
+                    return hit.map(|c| &chords[c as usize]);
                 }
             }
-        } else if let Some(hit) = self.grid.nearest(&q, mask.0) {
-            return hit.map(|pc| &self.chords[pc.chord as usize]);
+        } else if let Some(hit) = self.grid.nearest(chords, types, &q, mask.0) {
+            return hit.map(|c| &chords[c as usize]);
         }
         let trees = self.trees();
         if mask.0 & self.present == self.present {
@@ -398,6 +438,31 @@ impl SpatialIndex {
 
     pub(crate) fn len(&self) -> usize {
         self.chords.len()
+    }
+
+    /// Heap bytes held, by part (the lazily built R-trees count once built).
+    pub(crate) fn heap_bytes(&self) -> Vec<(&'static str, usize)> {
+        let trees = self.trees.get().map_or(0, |t| {
+            let n = t.all.size() + t.by_type.iter().map(|(_, r)| r.size()).sum::<usize>();
+            // Leaves plus roughly one node's worth of pointers again.
+            n * (std::mem::size_of::<Piece>() + 16)
+        });
+        vec![
+            (
+                "index chords",
+                self.chords.capacity() * std::mem::size_of::<Segment>() + self.types.capacity() * 4,
+            ),
+            (
+                "index grids",
+                self.grid.heap_bytes()
+                    + self
+                        .type_grids
+                        .iter()
+                        .map(|(_, g)| g.heap_bytes())
+                        .sum::<usize>(),
+            ),
+            ("index R-trees (lazy)", trees),
+        ]
     }
 }
 
@@ -444,8 +509,8 @@ fn section_segments(map: &Map, ri: usize, si: usize, out: &mut Vec<Segment>) {
             for &k in &side {
                 let li = &map.lanes[k as usize];
                 out.push(Segment {
-                    a: map.lane_point_dir(li, start).0,
-                    b: map.lane_point_dir(li, s2).0,
+                    a: f32x3(map.lane_point_dir(li, start).0),
+                    b: f32x3(map.lane_point_dir(li, s2).0),
                     lane: k,
                     s_start: start,
                     s_end: s2,
@@ -514,8 +579,8 @@ fn section_segments(map: &Map, ri: usize, si: usize, out: &mut Vec<Segment>) {
                 let p = eval(next_s, &mut ts, &mut heads);
                 for i in 0..n {
                     out.push(Segment {
-                        a: cur[i].1,
-                        b: point(&p, ts[i]),
+                        a: f32x3(cur[i].1),
+                        b: f32x3(point(&p, ts[i])),
                         lane: side[i],
                         s_start: cur[i].0,
                         s_end: next_s,
@@ -531,8 +596,8 @@ fn section_segments(map: &Map, ri: usize, si: usize, out: &mut Vec<Segment>) {
                 {
                     let b = point(&p, ts[i]);
                     out.push(Segment {
-                        a: cur[i].1,
-                        b,
+                        a: f32x3(cur[i].1),
+                        b: f32x3(b),
                         lane: side[i],
                         s_start: cur[i].0,
                         s_end: next_s,
@@ -575,8 +640,8 @@ mod tests {
                     .filter(|(t, _)| t.intersects(mask))
                     .filter_map(|(_, t)| t.nearest_neighbor(q).map(|p| dist2(&p.a, &p.b, &q)))
                     .fold(f64::MAX, f64::min);
-                if let Some(Some(p)) = idx.grid.nearest(&q, mask.0) {
-                    let d = dist2(&p.a, &p.b, &q);
+                if let Some(Some(c)) = idx.grid.nearest(&idx.chords, &idx.types, &q, mask.0) {
+                    let d = idx.chords[c as usize].dist2(&q);
                     assert!(
                         (d - tree).abs() < 1e-9,
                         "{q:?} {mask:?}: grid {d} tree {tree}"
@@ -585,6 +650,31 @@ mod tests {
                 let loc = Location::new(q[0], q[1], q[2]);
                 assert!(idx.nearest(&loc, mask).is_some());
             }
+        }
+    }
+
+    #[test]
+    fn chords_are_listed_in_every_cell_their_pieces_touch() {
+        let m = crate::Map::from_file(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../../shared/data/maps/Town02.xodr"
+        ))
+        .unwrap();
+        let idx = &m.index;
+        let g = &idx.grid;
+        for (ci, c) in idx.chords.iter().enumerate().step_by(7) {
+            c.pieces(|a, b| {
+                for p in [a, b] {
+                    let cx = (((p[0] - g.x0) / super::CELL_M).floor() as i64).clamp(0, g.nx - 1);
+                    let cy = (((p[1] - g.y0) / super::CELL_M).floor() as i64).clamp(0, g.ny - 1);
+                    let k = (cy * g.nx + cx) as usize;
+                    let items = &g.items[g.start[k] as usize..g.start[k + 1] as usize];
+                    assert!(
+                        items.contains(&(ci as u32)),
+                        "chord {ci} missing in cell {k}"
+                    );
+                }
+            });
         }
     }
 }

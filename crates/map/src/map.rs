@@ -123,3 +123,21 @@ impl Map {
         &self.signals
     }
 }
+
+impl Map {
+    /// Heap bytes of the built structures, by part, for memory reports (the parsed model,
+    /// [`Map::opendrive`], is not counted here).
+    #[doc(hidden)]
+    pub fn heap_breakdown(&self) -> Vec<(&'static str, usize)> {
+        let mut v = self.index.heap_bytes();
+        let lanes = self.lanes.capacity() * std::mem::size_of::<LaneInfo>()
+            + self.links.capacity() * 4
+            + self
+                .section_first_lane
+                .iter()
+                .map(|f| f.capacity() * 4 + 24)
+                .sum::<usize>();
+        v.push(("lane table and links", lanes));
+        v
+    }
+}
