@@ -2,9 +2,12 @@
 //!
 //! - [`Autopilot`]: the paper's "Autopilot" baseline, CARLA's BasicAgent at 30 km/h.
 //! - [`StandStill`]: holds the brake (a test agent: the route ends "Agent got blocked").
+//! - [`priboot::PribootAgent`]: the PRIBOOT agent (controller, heuristics, light override)
+//!   around any [`priboot::WaypointPolicy`]; not in [`by_name`], it needs a checkpoint.
 //! - [`by_name`]: the agents the CLI offers.
 
 mod autopilot;
+pub mod priboot;
 
 pub use autopilot::Autopilot;
 use priboot_sim::{Agent, Control, Observation};
