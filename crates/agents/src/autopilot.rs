@@ -167,17 +167,28 @@ impl Autopilot {
         let use_bbs = ego_wpt.is_junction;
         let corridor = self.route_corridor(e.x, e.y, e.yaw_deg, ext[1], max_distance);
         let next_wpt = self.plan.get(3).or(self.plan.back()).copied();
-        for v in w.vehicles() {
-            let (vx, vy) = (v.pose[0], v.pose[1]);
+        // Every vehicle actor, as CARLA's `get_actors().filter("*vehicle*")`: traffic and the
+        // vehicles a scenario placed (parked, crashed, cutting in); props are not vehicles.
+        let vehicles = w
+            .vehicles()
+            .iter()
+            .map(|v| (v.pose, VEHICLES[v.blueprint].extent[0], v.obb()))
+            .chain(
+                w.scripted()
+                    .iter()
+                    .filter(|a| a.type_id.starts_with("vehicle."))
+                    .map(|a| (a.pose, a.extent[0], a.obb())),
+            );
+        for (pose, hx, obb) in vehicles {
+            let (vx, vy) = (pose[0], pose[1]);
             if (vx - e.x).hypot(vy - e.y) > max_distance {
                 continue;
             }
-            let loc = Location::new(vx, vy, v.pose[2]);
+            let loc = Location::new(vx, vy, pose[2]);
             let Some(t_wpt) = map.get_waypoint(loc, true, LaneType::ANY) else {
                 continue;
             };
             if (use_bbs || t_wpt.is_junction) && corridor.len() >= 2 {
-                let obb = v.obb();
                 if corridor
                     .windows(2)
                     .any(|seg| obb.near_segment(seg[0], seg[1], ext[1]))
@@ -191,8 +202,7 @@ impl Autopilot {
                 continue;
             }
             // Rear of the target against the ego's front, ahead within 0..90 degrees.
-            let (ts, tc) = v.pose[3].to_radians().sin_cos();
-            let hx = VEHICLES[v.blueprint].extent[0];
+            let (ts, tc) = pose[3].to_radians().sin_cos();
             let rear = [vx - hx * tc, vy - hx * ts];
             if is_within_distance(rear, front, e.yaw_deg, max_distance, 0.0, 90.0) {
                 return true;

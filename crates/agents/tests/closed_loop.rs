@@ -199,10 +199,13 @@ fn scenarios_are_reported_as_skipped_by_name() {
     let names: Vec<&str> = out
         .skipped_scenarios
         .iter()
-        .map(|(_, n, _)| n.as_str())
+        .map(|(_, sk)| sk.name.as_str())
         .collect();
+    // Every instance whose type is not implemented is reported, by name.
     for s in &route.scenarios {
-        assert!(names.contains(&s.name.as_str()), "{} not reported", s.name);
+        if !priboot_sim::scenario::is_implemented(&s.scenario_type) {
+            assert!(names.contains(&s.name.as_str()), "{} not reported", s.name);
+        }
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

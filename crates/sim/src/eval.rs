@@ -3,10 +3,11 @@
 
 use crate::agent::AgentFactory;
 use crate::replay;
-use crate::runner::{run_route, RouteRun, RunConfig};
+use crate::runner::{run_route_with, NoObserver, RouteRun, RunConfig};
+use crate::scenario::SkippedScenario;
 use crate::world::MapContext;
 use priboot_map::Map;
-use priboot_routes::{DenseRoute, Route, RouteFile, RoutePlanner};
+use priboot_routes::{DenseRoute, Route, RouteFile, RoutePlanner, ScenarioConfig};
 use priboot_scoring::results::{InfractionLists, RouteMeta, RouteRecord, RouteScores};
 use priboot_scoring::{load_results, write_results, Evaluation, ResultsFile, ScoringRules};
 use std::collections::{BTreeMap, HashSet};
@@ -80,9 +81,9 @@ pub struct RouteDone {
     pub route_id: String,
     pub record: RouteRecord,
     pub km_driven: f64,
-    /// Scenario instances of the route that were not acted (not implemented yet), by
-    /// name and type.
-    pub skipped_scenarios: Vec<(String, String)>,
+    /// Scenario instances of the route that did not act, with why (type not implemented,
+    /// bad parameters, setup failed on this map, trigger point not on the route).
+    pub skipped_scenarios: Vec<SkippedScenario>,
 }
 
 /// The evaluation's result.
@@ -94,7 +95,8 @@ pub struct EvalOutput {
     pub missing_maps: Vec<(String, String)>,
     /// Routes kept from the resumed file.
     pub resumed: usize,
-    pub skipped_scenarios: Vec<(String, String, String)>,
+    /// (route id, skipped instance), sorted.
+    pub skipped_scenarios: Vec<(String, SkippedScenario)>,
 }
 
 /// Parses `0-9,12` into the ids "0".."9", "12" (non-numeric single ids are kept as text).
@@ -172,10 +174,6 @@ fn failed_record(item: &EvalItem, message: &str) -> RouteRecord {
         town_name: None,
     }
 }
-
-/// Scenario types the simulator acts. None yet: every scenario instance is reported as
-/// skipped (a later issue implements them).
-pub const IMPLEMENTED_SCENARIOS: [&str; 0] = [];
 
 /// Runs the evaluation. `on_done` is called (on the calling thread) after every route.
 pub fn evaluate(
@@ -286,24 +284,43 @@ pub fn evaluate(
                             Vec::new(),
                         ),
                         Ok(route) => {
-                            let skipped: Vec<(String, String)> = item
+                            // LB drops scenarios whose trigger is off the route (with a
+                            // warning); we report them.
+                            let on_route = route.scenarios_on_route(&item.route);
+                            let mut skipped: Vec<SkippedScenario> = item
                                 .route
                                 .scenarios
                                 .iter()
-                                .filter(|s| {
-                                    !IMPLEMENTED_SCENARIOS.contains(&s.scenario_type.as_str())
+                                .filter(|s| !on_route.iter().any(|k| std::ptr::eq(*k, *s)))
+                                .map(|s| SkippedScenario {
+                                    name: s.name.clone(),
+                                    scenario_type: s.scenario_type.clone(),
+                                    reason: "trigger point not on the route".to_string(),
                                 })
-                                .map(|s| (s.name.clone(), s.scenario_type.clone()))
                                 .collect();
-                            match run_route(
+                            let configs: Vec<ScenarioConfig> =
+                                on_route.into_iter().cloned().collect();
+                            match run_route_with(
                                 ctx,
                                 route,
+                                &configs,
                                 &item.route_id,
                                 item.index as i64,
                                 agent.as_mut(),
                                 &cfg,
+                                &mut NoObserver,
                             ) {
-                                Ok(run) => (run.record.clone(), Some(run), skipped),
+                                Ok(run) => {
+                                    skipped.extend(run.skipped.iter().cloned());
+                                    skipped.extend(run.scenarios.iter().filter_map(|o| {
+                                        o.error.as_ref().map(|e| SkippedScenario {
+                                            name: o.name.clone(),
+                                            scenario_type: o.scenario_type.clone(),
+                                            reason: e.clone(),
+                                        })
+                                    }));
+                                    (run.record.clone(), Some(run), skipped)
+                                }
                                 Err(e) => (
                                     failed_record(item, &format!("Simulation crashed ({e})")),
                                     None,
@@ -332,8 +349,8 @@ pub fn evaluate(
             finished += 1;
             let p = pos_of[&index];
             records[p] = Some(done.record.clone());
-            for (n, t) in &done.skipped_scenarios {
-                skipped_all.push((done.route_id.clone(), n.clone(), t.clone()));
+            for sk in &done.skipped_scenarios {
+                skipped_all.push((done.route_id.clone(), sk.clone()));
             }
             if let (Some(dir), Some(run), Ok(route)) = (
                 &opts.replay_dir,
@@ -358,7 +375,7 @@ pub fn evaluate(
     }
     let (evaluation, results) = results_of(&records, total as u64);
     write_results(&opts.output, &results)?;
-    skipped_all.sort();
+    skipped_all.sort_by(|a, b| (&a.0, &a.1.name).cmp(&(&b.0, &b.1.name)));
     Ok(EvalOutput {
         results,
         evaluation,

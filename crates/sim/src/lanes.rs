@@ -80,6 +80,15 @@ impl LanePath {
         self.s_start + (self.s_end - self.s_start) * f
     }
 
+    /// Arc length at road s (the inverse of [`Self::road_s_at`], clamped to the lane).
+    pub fn d_at_road_s(&self, s: f64) -> f64 {
+        let span = self.s_end - self.s_start;
+        if span.abs() < 1e-9 {
+            return 0.0;
+        }
+        (((s - self.s_start) / span).clamp(0.0, 1.0)) * self.length
+    }
+
     pub fn is_junction(&self) -> bool {
         self.junction_id >= 0
     }

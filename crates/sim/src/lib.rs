@@ -16,6 +16,7 @@ pub mod geom;
 pub mod lanes;
 pub mod replay;
 pub mod runner;
+pub mod scenario;
 pub mod signals;
 pub mod traffic;
 pub mod walkers;
@@ -25,5 +26,10 @@ pub use agent::{Agent, AgentFactory, Observation, RouteFollower};
 pub use ego::{Control, EgoState, VehicleParams};
 pub use eval::{evaluate, parse_subset, EvalError, EvalOptions, EvalOutput, RouteDone};
 pub use lanes::{LaneGraph, LanePath, LanePosition};
-pub use runner::{run_route, RouteRun, RunConfig};
-pub use world::{CollisionEvent, MapContext, StepReport, World, WorldConfig, DT_S, EGO_ID};
+pub use runner::{
+    run_route, run_route_with, NoObserver, RouteRun, RunConfig, TickObserver, TickRecord,
+};
+pub use scenario::{ScenarioManager, ScenarioOutcome, SkippedScenario};
+pub use world::{
+    CollisionEvent, MapContext, ScriptedActor, StepReport, World, WorldConfig, DT_S, EGO_ID,
+};

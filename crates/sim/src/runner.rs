@@ -2,6 +2,8 @@
 //! world → criteria at 20 Hz until the referee ends the route, and write its record.
 
 use crate::agent::{Agent, Observation, RouteFollower};
+use crate::ego::Control;
+use crate::scenario::{ScenarioManager, ScenarioOutcome, SkippedScenario};
 use crate::world::{MapContext, World, WorldConfig, DT_S};
 use priboot_bev::{BevConfig, BevRenderer, Preset, RgbImage};
 use priboot_criteria::{
@@ -9,9 +11,9 @@ use priboot_criteria::{
     RouteCriteria, RunMeta, TickInput,
 };
 use priboot_map::{Location, Rotation, Transform};
-use priboot_routes::{DenseRoute, RoutePoint};
+use priboot_routes::{DenseRoute, RoadOption, RoutePoint, ScenarioConfig};
 use priboot_scoring::results::RouteRecord;
-use priboot_snapshot::{StopZone, TrafficLightState, Vec3};
+use priboot_snapshot::{StopZone, TrafficLightState, Vec3, WorldSnapshot};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -52,6 +54,41 @@ pub struct RouteRun {
     pub trajectory: Vec<[f64; 2]>,
     /// Downsampled BEV frames when asked for.
     pub frames: Vec<RgbImage>,
+    /// What became of each acting scenario instance, in route-file order.
+    pub scenarios: Vec<ScenarioOutcome>,
+    /// Scenario instances that did not act (type not implemented, bad parameters).
+    pub skipped: Vec<SkippedScenario>,
+}
+
+/// One tick as the agent saw it and what followed, for driving logs and clips.
+pub struct TickRecord<'a> {
+    /// Ticks done before this one.
+    pub tick: u64,
+    /// The world the agent observed (state before the step), with the remaining route.
+    pub snapshot: &'a WorldSnapshot,
+    pub command: RoadOption,
+    pub target_point: [f64; 2],
+    pub speed_limit_kmh: f64,
+    pub block_time_s: f64,
+    pub speed_mps: f64,
+    /// The control the agent returned (before any scenario perturbation).
+    pub control: Control,
+    /// Infractions the criteria recorded in this tick.
+    pub events: &'a [Infraction],
+    /// (name, type, phase) of the scenarios running after this tick.
+    pub scenarios: &'a [(String, String, String)],
+}
+
+/// Watches a route run tick by tick (a driving-log writer, a clip recorder).
+pub trait TickObserver {
+    fn on_tick(&mut self, record: &TickRecord<'_>);
+}
+
+/// An observer that ignores everything.
+pub struct NoObserver;
+
+impl TickObserver for NoObserver {
+    fn on_tick(&mut self, _record: &TickRecord<'_>) {}
 }
 
 #[derive(Default)]
@@ -73,7 +110,8 @@ fn light_state(s: TrafficLightState) -> LightState {
     }
 }
 
-/// Runs `route` (already planned) with `agent`. `route_id` is `RouteScenario_<id>_rep<k>`.
+/// Runs `route` (already planned) with `agent` and no scenarios. `route_id` is
+/// `RouteScenario_<id>_rep<k>`.
 pub fn run_route(
     ctx: &Arc<MapContext>,
     route: &DenseRoute,
@@ -81,6 +119,32 @@ pub fn run_route(
     index: i64,
     agent: &mut dyn Agent,
     cfg: &RunConfig,
+) -> Result<RouteRun, priboot_criteria::CriteriaError> {
+    run_route_with(
+        ctx,
+        route,
+        &[],
+        route_id,
+        index,
+        agent,
+        cfg,
+        &mut NoObserver,
+    )
+}
+
+/// Runs `route` with `agent`, the scenario instances `scenarios` acting (those the
+/// Leaderboard keeps: see `DenseRoute::scenarios_on_route`), and `observer` told of every
+/// tick.
+#[allow(clippy::too_many_arguments)]
+pub fn run_route_with(
+    ctx: &Arc<MapContext>,
+    route: &DenseRoute,
+    scenarios: &[ScenarioConfig],
+    route_id: &str,
+    index: i64,
+    agent: &mut dyn Agent,
+    cfg: &RunConfig,
+    observer: &mut dyn TickObserver,
 ) -> Result<RouteRun, priboot_criteria::CriteriaError> {
     let started = Instant::now();
     let transforms: Vec<Transform> = route.points.iter().map(|p| p.waypoint.transform).collect();
@@ -98,6 +162,9 @@ pub fn run_route(
     let mut lights: Vec<(u64, LightState)> = Vec::new();
     let mut speeds: Vec<f64> = Vec::new();
     let mut stop_zone: Option<StopZone> = None;
+    let (mut manager, skipped) = ScenarioManager::new(points, scenarios, cfg.world.seed);
+    let mut hooks = Vec::new();
+    let mut running = Vec::new();
     loop {
         // Observation (the agent acts on the state after the previous tick).
         follower.truncate(points, world.ego());
@@ -121,17 +188,20 @@ pub fn run_route(
             }
         }
         let speed_limit_kmh = ego_speed_limit_kmh(&world);
+        let command = follower.command(points);
+        let target_point = follower.target_point(points, world.ego());
+        let (block_time_s, speed_mps) = (follower.block_time_s, follower.speed_mps);
         let control = {
             let obs = Observation {
                 world: &world,
                 snapshot: &snap,
                 ego: world.ego(),
                 route: follower.remaining(points),
-                command: follower.command(points),
-                target_point: follower.target_point(points, world.ego()),
+                command,
+                target_point,
                 speed_limit_kmh,
-                block_time_s: follower.block_time_s,
-                speed_mps: follower.speed_mps,
+                block_time_s,
+                speed_mps,
                 time_s: world.time_s(),
                 bev: if agent.wants_bev() {
                     bev_img.as_ref()
@@ -142,8 +212,11 @@ pub fn run_route(
             agent.run_step(&obs)
         };
         follower.update_block_time(DT_S);
+        let mut applied = control;
+        hooks.clear();
+        hooks.extend_from_slice(manager.tick(&mut world, points, follower.head, &mut applied));
         let v_before = world.ego().velocity();
-        let collisions = world.step(control).collisions.clone();
+        let collisions = world.step(applied).collisions.clone();
         follower.update_speed(world.ego(), DT_S);
         run.ticks += 1;
         if cfg.record_trajectory {
@@ -175,7 +248,7 @@ pub fn run_route(
                 .map(|(id, s)| (id, light_state(s))),
         );
         speeds.clear();
-        speeds.extend(world.vehicles().iter().map(|v| v.speed_mps));
+        speeds.extend(world.background_speeds());
         let refs: Vec<RefCollision> = collisions
             .iter()
             .map(|c| RefCollision {
@@ -193,9 +266,23 @@ pub fn run_route(
             collisions: &refs,
             traffic_lights: &lights,
             background_speeds_mps: &speeds,
-            hooks: &[],
+            hooks: &hooks,
         };
         let out = referee.tick(&input);
+        running.clear();
+        running.extend(manager.running());
+        observer.on_tick(&TickRecord {
+            tick: run.ticks - 1,
+            snapshot: &snap,
+            command,
+            target_point,
+            speed_limit_kmh,
+            block_time_s,
+            speed_mps,
+            control,
+            events: &out.events,
+            scenarios: &running,
+        });
         run.infractions.extend(out.events);
         stop_zone = out.active_stop_zone.map(|z| stop_polygon(&z));
         if let Some(end) = out.ended {
@@ -237,6 +324,8 @@ pub fn run_route(
         infractions: run.infractions,
         trajectory: run.trajectory,
         frames: run.frames,
+        scenarios: manager.outcomes(),
+        skipped,
     })
 }
 

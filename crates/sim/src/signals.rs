@@ -75,6 +75,8 @@ pub struct Signals {
     pub light_of_approach: Vec<Option<u32>>,
     /// Per lane path: the stop sign at its end, if any.
     pub stop_of_approach: Vec<Option<u32>>,
+    /// Lights frozen by a scenario (scenario_runner's `TrafficLightFreezer`), by light index.
+    frozen: BTreeMap<usize, TrafficLightState>,
 }
 
 impl Signals {
@@ -224,6 +226,30 @@ impl Signals {
                 };
             }
         }
+        for (&li, &state) in &self.frozen {
+            self.lights[li].state = state;
+        }
+    }
+
+    /// Freezes light `index` (into `lights`) in `state` until [`Self::unfreeze`]; the state
+    /// applies from now on (not only from the next update).
+    pub fn freeze(&mut self, index: usize, state: TrafficLightState) {
+        if index < self.lights.len() {
+            self.frozen.insert(index, state);
+            self.lights[index].state = state;
+        }
+    }
+
+    /// Gives light `index` back to its group's cycle (from the next update).
+    pub fn unfreeze(&mut self, index: usize) {
+        self.frozen.remove(&index);
+    }
+
+    /// The lights of junction `junction_id`, as indices into `lights`.
+    pub fn lights_of_junction(&self, junction_id: i32) -> Vec<usize> {
+        (0..self.lights.len())
+            .filter(|&i| self.lights[i].junction_id == junction_id)
+            .collect()
     }
 
     /// Light states by id, as the referee reads them.

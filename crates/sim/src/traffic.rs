@@ -47,6 +47,51 @@ pub struct Vehicle {
     pub reason: Reason,
     /// Approach path whose stop sign this vehicle has already honoured.
     stopped_for: Option<u32>,
+    /// Set for vehicles a scenario drives: its overrides of the traffic rules.
+    pub script: Option<VehicleScript>,
+}
+
+/// How a scenario drives one of its vehicles through the traffic model (scenario_runner's
+/// `WaypointFollower` / `ActorFlow` actors, `StopVehicle`, `HandBrakeVehicle`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct VehicleScript {
+    /// Index of the owning scenario (for bookkeeping; never read by the traffic model).
+    pub owner: u32,
+    /// Cruise speed, m/s, replacing the lane speed limit × speed factor.
+    pub target_speed_mps: Option<f64>,
+    /// Brake to a standstill (at up to `MAX_DECEL`) and stay there.
+    pub hold: bool,
+    /// Drive through red lights and stop signs (emergency vehicles running a red light).
+    pub ignore_signals: bool,
+    /// Never yield inside junctions (`OppositeVehicleTakingPriority`).
+    pub ignore_junctions: bool,
+    /// Ignore the ego and pedestrians (flows that do not react, as `ActorFlow` with
+    /// `add_initial_route` off).
+    pub ignore_ego: bool,
+    /// Lateral shift of the drawn pose from the lane centre, metres, + to the right
+    /// (`InvadingTurn` flows that cut the ego lane).
+    pub lateral_offset_m: f64,
+    /// Keep the given plan, do not extend it at random: the vehicle is removed at its end.
+    pub fixed_plan: bool,
+    /// A background vehicle the scenario took over: given back (not removed) at cleanup.
+    pub taken_over: bool,
+}
+
+impl VehicleScript {
+    /// A scenario vehicle that otherwise drives like traffic.
+    pub fn new(owner: u32) -> VehicleScript {
+        VehicleScript {
+            owner,
+            target_speed_mps: None,
+            hold: false,
+            ignore_signals: false,
+            ignore_junctions: false,
+            ignore_ego: false,
+            lateral_offset_m: 0.0,
+            fixed_plan: false,
+            taken_over: false,
+        }
+    }
 }
 
 impl Vehicle {
@@ -70,6 +115,8 @@ pub enum Reason {
     ExitFull,
     Walker,
     Ego,
+    /// A scenario holds it (hard braking, parked).
+    Held,
 }
 
 /// Who occupies a lane path, at which arc length.
@@ -205,6 +252,9 @@ fn idm(v: f64, v0: f64, gap: Option<(f64, f64)>) -> f64 {
 
 /// Extends a vehicle's plan with seeded random choices among driving successors.
 pub fn extend_plan(graph: &LaneGraph, v: &mut Vehicle, rng: &mut ChaCha8Rng) {
+    if v.script.as_ref().is_some_and(|s| s.fixed_plan) {
+        return;
+    }
     while v.plan.len() < PLAN_LEN {
         let last = *v.plan.last().unwrap_or(&v.path);
         let nexts = &graph.paths[last as usize].next;
@@ -248,6 +298,7 @@ pub fn new_vehicle(
         stop_wait_s: 0.0,
         reason: Reason::Free,
         stopped_for: None,
+        script: None,
     };
     extend_plan(graph, &mut v, rng);
     v
@@ -284,7 +335,14 @@ pub fn update_vehicle(
     let hl = me.half_length();
     let cur = &g.paths[me.path as usize];
     let limit = cur.speed_limit_mps.unwrap_or(DEFAULT_SPEED_LIMIT_MPS);
-    let v0 = limit * me.speed_factor;
+    let script = me.script.clone();
+    let sc = script.as_ref();
+    let v0 = sc
+        .and_then(|s| s.target_speed_mps)
+        .unwrap_or(limit * me.speed_factor);
+    let obey_signals = !sc.is_some_and(|s| s.ignore_signals);
+    let obey_junctions = !sc.is_some_and(|s| s.ignore_junctions);
+    let watch_ego = !sc.is_some_and(|s| s.ignore_ego);
     let look = (v * 4.0 + 15.0).max(30.0);
     let mut acc = idm(v, v0, None);
     let mut reason = Reason::Free;
@@ -305,7 +363,7 @@ pub fn update_vehicle(
         if !found_leader {
             let mut best: Option<Occupant> = None;
             for o in occ.on(path) {
-                if o.who == idx {
+                if o.who == idx || (o.who == EGO_SLOT && !watch_ego) {
                     continue;
                 }
                 let ahead = base + o.d;
@@ -331,7 +389,8 @@ pub fn update_vehicle(
         let from_outside = !g.paths[path as usize].is_junction();
         if from_outside && g.paths[next as usize].is_junction() {
             let to_line = entry - hl - 0.5;
-            if let Some(li) = ctx.signals.light_of_approach[path as usize] {
+            if let Some(li) = ctx.signals.light_of_approach[path as usize].filter(|_| obey_signals)
+            {
                 let must_stop = match ctx.signals.lights[li as usize].state {
                     TrafficLightState::Red => true,
                     // Stop on yellow only if it can be done comfortably.
@@ -342,7 +401,9 @@ pub fn update_vehicle(
                     constrain(to_line.max(0.1), 0.0, Reason::RedLight);
                 }
             }
-            if ctx.signals.stop_of_approach[path as usize].is_some() && me.stopped_for != Some(path)
+            if obey_signals
+                && ctx.signals.stop_of_approach[path as usize].is_some()
+                && me.stopped_for != Some(path)
             {
                 constrain((to_line + 0.5).max(0.1), 0.0, Reason::StopSign);
                 if to_line < 4.0 && v < 0.1 {
@@ -354,7 +415,7 @@ pub fn update_vehicle(
                 }
             }
             // Yield to whoever is inside the junction on a conflicting lane.
-            if to_line < 10.0 {
+            if to_line < 10.0 && obey_junctions {
                 let j = g.paths[next as usize].junction_id;
                 // Don't block the box: enter only with room on the lane after the junction.
                 let exit_full = me.plan.get(k + 1).is_some_and(|&exit| {
@@ -375,7 +436,7 @@ pub fn update_vehicle(
     }
     // Pedestrians on the road ahead, in a 2.5 m-wide corridor.
     let (s, c) = me.pose[3].to_radians().sin_cos();
-    for w in ctx.walkers {
+    for w in ctx.walkers.iter().filter(|_| watch_ego) {
         let (dx, dy) = (w.x - me.pose[0], w.y - me.pose[1]);
         let fwd = c * dx + s * dy;
         let lat = -s * dx + c * dy;
@@ -384,6 +445,10 @@ pub fn update_vehicle(
         }
     }
 
+    if sc.is_some_and(|s| s.hold) {
+        acc = -MAX_DECEL;
+        reason = Reason::Held;
+    }
     me.reason = reason;
     // Integrate.
     let v_new = (v + acc * ctx.dt).max(0.0);
@@ -417,9 +482,15 @@ pub fn update_vehicle(
     let (pt, yaw, seg) = p.pose_at(me.d, me.seg);
     me.seg = seg;
     me.pose = [pt[0], pt[1], pt[2], yaw];
+    if let Some(off) = sc.map(|s| s.lateral_offset_m).filter(|o| *o != 0.0) {
+        // Right of travel in CARLA's left-handed frame is (-sin, cos).
+        let (s, c) = yaw.to_radians().sin_cos();
+        me.pose[0] -= s * off;
+        me.pose[1] += c * off;
+    }
     // Never drive into the ego: hold position instead (the ego is a solid body).
     // (Only when the ego is ahead: an ego touching its rear must not freeze it.)
-    if let (Some(ego), Some(old)) = (ctx.ego, old) {
+    if let (Some(ego), Some(old), true) = (ctx.ego, old, watch_ego) {
         let (s, c) = me.pose[3].to_radians().sin_cos();
         let ahead = c * (ego.obb.cx - me.pose[0]) + s * (ego.obb.cy - me.pose[1]) > 0.0;
         if ahead && me.obb().overlaps(&ego.obb) {

@@ -9,7 +9,8 @@ use crate::geom::Obb;
 use crate::lanes::{LaneGraph, LanePosition};
 use crate::signals::Signals;
 use crate::traffic::{
-    self, Advance, Conflicts, CrossingWalker, EgoView, Occupancy, Occupant, Vehicle, EGO_SLOT,
+    self, Advance, Conflicts, CrossingWalker, EgoView, Occupancy, Occupant, Vehicle, VehicleScript,
+    EGO_SLOT,
 };
 use crate::walkers::{self, SidewalkSlots, Walker, WalkerMode};
 use priboot_map::{LaneType, Map, Transform};
@@ -22,6 +23,8 @@ use std::sync::Arc;
 pub const DT_S: f64 = 0.05;
 /// Id of the ego actor.
 pub const EGO_ID: u64 = 1;
+/// Occupant id of scenario actors in the lane occupancy lists.
+const SCRIPTED_SLOT: u32 = u32::MAX - 1;
 
 /// World parameters.
 #[derive(Clone, Debug, PartialEq)]
@@ -72,6 +75,42 @@ pub struct StaticObject {
     pub type_id: String,
     pub pose: [f64; 4],
     pub extent: [f64; 3],
+}
+
+/// An actor a scenario places and moves itself, pose by pose: parked and crashed cars,
+/// construction props, a pedestrian stepping out, a car cutting in. Background traffic sees
+/// it as an obstacle on the lane it stands on; the ego collides with it.
+#[derive(Clone, Debug)]
+pub struct ScriptedActor {
+    pub id: u64,
+    /// Index of the owning scenario.
+    pub owner: u32,
+    pub type_id: String,
+    pub class: ActorClass,
+    /// Half sizes, metres.
+    pub extent: [f64; 3],
+    /// x, y, z, yaw (degrees).
+    pub pose: [f64; 4],
+    /// World-frame velocity (x, y), m/s: the scenario sets it with the pose it moves to.
+    pub velocity: [f64; 2],
+    /// Whether background vehicles queue behind it when it stands on their lane.
+    pub blocks_traffic: bool,
+    /// Set when the ego hit it (a pedestrian is knocked down and should stop).
+    pub hit: bool,
+    /// Whether the ego's collision sensor reports it (false for flat debris).
+    pub collides: bool,
+}
+
+impl ScriptedActor {
+    pub fn obb(&self) -> Obb {
+        Obb::new(
+            self.pose[0],
+            self.pose[1],
+            self.pose[3],
+            self.extent[0],
+            self.extent[1],
+        )
+    }
 }
 
 /// What one step produced.
@@ -128,6 +167,7 @@ pub struct World {
     vehicles: Vec<Vehicle>,
     walkers: Vec<Walker>,
     statics: Vec<StaticObject>,
+    scripted: Vec<ScriptedActor>,
     next_id: u64,
     occupancy: Occupancy,
     conflicts: Conflicts,
@@ -159,6 +199,7 @@ impl World {
             vehicles: Vec::new(),
             walkers: Vec::new(),
             statics: Vec::new(),
+            scripted: Vec::new(),
             next_id: 1000,
             occupancy: Occupancy::new(n_paths),
             conflicts: Conflicts::default(),
@@ -209,6 +250,119 @@ impl World {
     pub fn statics(&self) -> &[StaticObject] {
         &self.statics
     }
+    /// Scenario actors placed by pose (see [`ScriptedActor`]).
+    pub fn scripted(&self) -> &[ScriptedActor] {
+        &self.scripted
+    }
+    pub fn scripted_mut(&mut self, id: u64) -> Option<&mut ScriptedActor> {
+        self.scripted.iter_mut().find(|a| a.id == id)
+    }
+    pub fn signals_mut(&mut self) -> &mut Signals {
+        &mut self.signals
+    }
+    pub fn config(&self) -> &WorldConfig {
+        &self.cfg
+    }
+    pub fn vehicle(&self, id: u64) -> Option<&Vehicle> {
+        self.vehicles.iter().find(|v| v.id == id)
+    }
+    pub fn vehicle_mut(&mut self, id: u64) -> Option<&mut Vehicle> {
+        self.vehicles.iter_mut().find(|v| v.id == id)
+    }
+
+    /// Places a scenario actor; its class comes from `type_id` (unknown ids count as static
+    /// props). Returns its id.
+    pub fn spawn_scripted(
+        &mut self,
+        owner: u32,
+        type_id: &str,
+        extent: [f64; 3],
+        pose: [f64; 4],
+        blocks_traffic: bool,
+    ) -> u64 {
+        let id = self.take_id();
+        self.scripted.push(ScriptedActor {
+            id,
+            owner,
+            type_id: type_id.to_string(),
+            class: ActorClass::from_type_id(type_id).unwrap_or(ActorClass::StaticProp),
+            extent,
+            pose,
+            velocity: [0.0, 0.0],
+            blocks_traffic,
+            hit: false,
+            collides: true,
+        });
+        id
+    }
+
+    /// Spawns a vehicle that the traffic model drives under `script`, on lane path `path` at
+    /// arc length `d`, moving at `speed_mps`, with `plan` as its next paths (empty: chosen at
+    /// random unless the script fixes the plan). `type_id` must be one of
+    /// [`crate::blueprints::VEHICLES`]. Returns its id, or `None` for an unknown blueprint
+    /// or path.
+    pub fn spawn_scenario_vehicle(
+        &mut self,
+        type_id: &str,
+        path: u32,
+        d: f64,
+        speed_mps: f64,
+        plan: Vec<u32>,
+        script: VehicleScript,
+    ) -> Option<u64> {
+        let bp = VEHICLES.iter().position(|b| b.type_id == type_id)?;
+        if path as usize >= self.ctx.graph.paths.len() {
+            return None;
+        }
+        let id = self.take_id();
+        let ctx = Arc::clone(&self.ctx);
+        let mut v = traffic::new_vehicle(&ctx.graph, id, bp, path, d, &mut self.rng);
+        v.speed_mps = speed_mps;
+        v.script = Some(script);
+        if !plan.is_empty() {
+            v.plan = plan;
+        }
+        traffic::extend_plan(&ctx.graph, &mut v, &mut self.rng);
+        self.vehicles.push(v);
+        Some(id)
+    }
+
+    /// Takes a background vehicle over for a scenario (e.g. `HardBreakRoute` brakes the
+    /// traffic ahead). False if there is no such vehicle.
+    pub fn script_vehicle(&mut self, id: u64, mut script: VehicleScript) -> bool {
+        match self.vehicle_mut(id) {
+            Some(v) => {
+                script.taken_over = v.script.as_ref().is_none_or(|s| s.taken_over);
+                v.script = Some(script);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Gives a scripted vehicle back to background traffic.
+    pub fn release_vehicle(&mut self, id: u64) {
+        if let Some(v) = self.vehicle_mut(id) {
+            v.script = None;
+        }
+    }
+
+    /// Removes the actor with this id (vehicle, pedestrian or scripted actor), if any.
+    pub fn remove_actor(&mut self, id: u64) {
+        self.vehicles.retain(|v| v.id != id);
+        self.walkers.retain(|w| w.id != id);
+        self.scripted.retain(|a| a.id != id);
+    }
+
+    /// Removes background vehicles (not scenario ones) within `radius_m` of (x, y): clears
+    /// the ground where a scenario places its actors. They respawn elsewhere later.
+    pub fn clear_background_near(&mut self, x: f64, y: f64, radius_m: f64) {
+        self.vehicles
+            .retain(|v| v.script.is_some() || (v.pose[0] - x).hypot(v.pose[1] - y) > radius_m);
+        self.walkers
+            .retain(|w| (w.pose[0] - x).hypot(w.pose[1] - y) > radius_m);
+    }
+
     /// The ego's lane position (nearest driving lane in its direction), if on a road.
     pub fn ego_lane(&self) -> Option<LanePosition> {
         self.ego_lane
@@ -320,6 +474,36 @@ impl World {
                 },
             );
         }
+        // Scenario actors standing on a driving lane block it; pedestrians on the road are
+        // crossing walkers for the vehicles.
+        for a in &self.scripted {
+            if !a.blocks_traffic {
+                continue;
+            }
+            let Some(lp) = g.locate(a.pose[0], a.pose[1], None, LaneType::DRIVING, 4.0) else {
+                continue;
+            };
+            let half_width = 0.5 * g.path(lp.path).width;
+            if lp.lateral.abs() > half_width + a.extent[1] - 0.3 {
+                continue; // beside the lane, not in it
+            }
+            if a.class == ActorClass::Pedestrian {
+                self.crossing.push(CrossingWalker {
+                    x: a.pose[0],
+                    y: a.pose[1],
+                });
+                continue;
+            }
+            self.occupancy.push(
+                lp.path,
+                Occupant {
+                    d: lp.d,
+                    half_length: a.extent[0],
+                    speed_mps: a.velocity[0].hypot(a.velocity[1]),
+                    who: SCRIPTED_SLOT,
+                },
+            );
+        }
         let ctx = traffic::TrafficCtx {
             graph: g,
             signals: &self.signals,
@@ -350,8 +534,11 @@ impl World {
             }
         }
         for i in dead.into_iter().rev() {
+            let scripted = self.vehicles[i].script.is_some();
             self.vehicles.swap_remove(i);
-            self.spawn_vehicle(30.0);
+            if !scripted {
+                self.spawn_vehicle(30.0);
+            }
         }
     }
 
@@ -406,6 +593,30 @@ impl World {
                     location: loc,
                     other_location: [s.pose[0], s.pose[1], s.pose[2]],
                 });
+            }
+        }
+        for a in &mut self.scripted {
+            if !a.collides || (a.hit && a.class == ActorClass::Pedestrian) {
+                continue;
+            }
+            let dx = a.pose[0] - ego.cx;
+            let dy = a.pose[1] - ego.cy;
+            if dx * dx + dy * dy > 400.0 || !a.obb().overlaps(&ego) {
+                continue;
+            }
+            self.report.collisions.push(CollisionEvent {
+                frame: self.frame,
+                other_id: a.id,
+                other_type_id: a.type_id.clone(),
+                location: loc,
+                other_location: [a.pose[0], a.pose[1], a.pose[2]],
+            });
+            if a.class == ActorClass::Pedestrian {
+                a.hit = true;
+                a.velocity = [0.0, 0.0];
+            } else {
+                solid = true;
+                a.hit = true;
             }
         }
         if solid {
@@ -555,11 +766,12 @@ impl World {
         let (ex, ey) = (self.ego.x, self.ego.y);
         let far = |x: f64, y: f64| (x - ex).hypot(y - ey) > r + 30.0;
         let before = self.vehicles.len();
-        self.vehicles.retain(|v| !far(v.pose[0], v.pose[1]));
+        self.vehicles
+            .retain(|v| v.script.is_some() || !far(v.pose[0], v.pose[1]));
         for _ in self.vehicles.len()..before {
             self.spawn_vehicle(0.5 * r);
         }
-        while self.vehicles.len() < self.cfg.vehicles && self.spawn_vehicle(0.5 * r) {}
+        while self.background_count() < self.cfg.vehicles && self.spawn_vehicle(0.5 * r) {}
         let before = self.walkers.len();
         self.walkers.retain(|w| !far(w.pose[0], w.pose[1]));
         for _ in self.walkers.len()..before {
@@ -592,7 +804,7 @@ impl World {
         snap.frame = self.frame;
         snap.time_s = self.time_s;
         snap.ego = self.ego_actor();
-        let n = self.vehicles.len() + self.walkers.len() + self.statics.len();
+        let n = self.vehicles.len() + self.walkers.len() + self.statics.len() + self.scripted.len();
         snap.actors.truncate(n);
         let mut k = 0;
         let mut put = |snap: &mut WorldSnapshot,
@@ -659,6 +871,9 @@ impl World {
             }
             put(snap, s.id, &s.type_id, s.pose, s.extent, [0.0, 0.0]);
         }
+        for a in &self.scripted {
+            put(snap, a.id, &a.type_id, a.pose, a.extent, a.velocity);
+        }
         snap.actors.truncate(k);
         snap.traffic_lights.clear();
         for l in &self.signals.lights {
@@ -694,9 +909,23 @@ impl World {
     /// Mean speed of the background vehicles now (m/s), `None` without any: what the
     /// minimum-speed criterion compares the ego with.
     pub fn background_mean_speed(&self) -> Option<f64> {
-        if self.vehicles.is_empty() {
+        let n = self.background_count();
+        if n == 0 {
             return None;
         }
-        Some(self.vehicles.iter().map(|v| v.speed_mps).sum::<f64>() / self.vehicles.len() as f64)
+        Some(self.background_speeds().sum::<f64>() / n as f64)
+    }
+
+    /// Speeds (m/s) of the background vehicles (role "background" in the Leaderboard: not
+    /// the ones a scenario drives).
+    pub fn background_speeds(&self) -> impl Iterator<Item = f64> + '_ {
+        self.vehicles
+            .iter()
+            .filter(|v| v.script.is_none())
+            .map(|v| v.speed_mps)
+    }
+
+    fn background_count(&self) -> usize {
+        self.vehicles.iter().filter(|v| v.script.is_none()).count()
     }
 }

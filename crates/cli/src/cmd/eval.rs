@@ -140,11 +140,14 @@ pub fn run(a: EvalArgs) -> anyhow::Result<()> {
     }
     if !out.skipped_scenarios.is_empty() {
         eprintln!(
-            "scenarios skipped (not implemented yet): {}",
+            "scenarios that did not act: {}",
             out.skipped_scenarios.len()
         );
-        for (route, name, kind) in &out.skipped_scenarios {
-            eprintln!("  {route}: {name} ({kind})");
+        for (route, sk) in &out.skipped_scenarios {
+            eprintln!(
+                "  {route}: {} ({}): {}",
+                sk.name, sk.scenario_type, sk.reason
+            );
         }
     }
     let (routes, global) = out.evaluation.score(ScoringRules::default());

@@ -1,0 +1,11 @@
+//! Cut-ins, sudden braking and ego-side scenarios: HardBreakRoute, ParkingCutIn, StaticCutIn,
+//! HighwayCutIn, ParkingExit, ControlLoss, YieldToEmergencyVehicle.
+
+use super::{Scenario, ScenarioError};
+use priboot_routes::ScenarioConfig;
+
+/// This family's implementation of `cfg`'s type, `None` if the type is not one of ours.
+pub fn build(cfg: &ScenarioConfig) -> Option<Result<Box<dyn Scenario>, ScenarioError>> {
+    let _ = cfg;
+    None
+}
