@@ -155,16 +155,32 @@ struct Trees {
 /// scanning a few cells; farther queries fall back to the R-trees. Same answer either way:
 /// the nearest chord in 3-D (ties may resolve differently). A cell lists each chord one of
 /// whose pieces' boxes meets it.
+///
+/// Cells are grouped in blocks of 8x8; only blocks that hold a chord have a cell table, so
+/// the grid's size follows the lane network's footprint, not the town's bounding box (a
+/// 10 km town's driving lanes meet a third of its blocks and a tenth of its cells).
 #[derive(Debug, Default)]
 struct Grid {
     x0: f64,
     y0: f64,
     nx: i64,
     ny: i64,
-    /// CSR: cell c holds items[start[c]..start[c + 1]] (chord indices, ascending).
-    start: Vec<u32>,
+    /// Blocks per row.
+    nbx: i64,
+    /// Per block: the index of its cell table, `EMPTY` for a block without chords.
+    blocks: Vec<u32>,
+    /// Cell tables, `BLOCK * BLOCK` entries per occupied block (cells row-major in the
+    /// block), then one end entry: cell k of the tables holds `items[starts[k]..starts[k +
+    /// 1]]` (chord indices, ascending). Items are stored in table order, so a block's last
+    /// cell ends where the next table begins.
+    starts: Vec<u32>,
     items: Vec<u32>,
 }
+
+/// Cells per block side (a power of two).
+const BLOCK: i64 = 8;
+const BLOCK_CELLS: usize = (BLOCK * BLOCK) as usize;
+const EMPTY: u32 = u32::MAX;
 
 const CELL_M: f64 = 5.0;
 /// Rings scanned before falling back to the R-trees (~ 8 cells = 40 m).
@@ -208,13 +224,22 @@ impl Grid {
             cells.sort_unstable();
             cells.dedup();
         };
+        let nbx = (nx + BLOCK - 1) / BLOCK;
+        let nby = (ny + BLOCK - 1) / BLOCK;
+        // A cell's rank: its position when cells are ordered block by block.
+        let rank = |k: u32| {
+            let (cx, cy) = (k as i64 % nx, k as i64 / nx);
+            let b = (cy / BLOCK) * nbx + cx / BLOCK;
+            b as usize * BLOCK_CELLS + ((cy % BLOCK) * BLOCK + cx % BLOCK) as usize
+        };
+        // Counts per ranked cell (dense, during the build only), then prefix sums.
         let mut cells = Vec::new();
-        let mut counts = vec![0u32; (nx * ny) as usize + 1];
+        let mut counts = vec![0u32; (nbx * nby) as usize * BLOCK_CELLS + 1];
         for (i, c) in chords.iter().enumerate() {
             if keep(i) {
                 cells_of(c, &mut cells);
                 for &k in &cells {
-                    counts[k as usize + 1] += 1;
+                    counts[rank(k) + 1] += 1;
                 }
             }
         }
@@ -227,19 +252,46 @@ impl Grid {
             if keep(i) {
                 cells_of(c, &mut cells);
                 for &k in &cells {
-                    items[fill[k as usize] as usize] = i as u32;
-                    fill[k as usize] += 1;
+                    let r = rank(k);
+                    items[fill[r] as usize] = i as u32;
+                    fill[r] += 1;
                 }
             }
         }
+        drop(fill);
+        // Keep the cell tables of occupied blocks only.
+        let mut blocks = vec![EMPTY; (nbx * nby) as usize];
+        let mut starts = Vec::new();
+        for (b, slot) in blocks.iter_mut().enumerate() {
+            let t = &counts[b * BLOCK_CELLS..=(b + 1) * BLOCK_CELLS];
+            if t[BLOCK_CELLS] > t[0] {
+                *slot = (starts.len() / BLOCK_CELLS) as u32;
+                starts.extend_from_slice(&t[..BLOCK_CELLS]);
+            }
+        }
+        starts.push(items.len() as u32);
+        starts.shrink_to_fit();
         Grid {
             x0,
             y0,
             nx,
             ny,
-            start: counts,
+            nbx,
+            blocks,
+            starts,
             items,
         }
+    }
+
+    /// The chords listed in cell (cx, cy), inside the grid.
+    #[inline]
+    fn cell(&self, cx: i64, cy: i64) -> &[u32] {
+        let t = self.blocks[((cy / BLOCK) * self.nbx + cx / BLOCK) as usize];
+        if t == EMPTY {
+            return &[];
+        }
+        let k = t as usize * BLOCK_CELLS + ((cy % BLOCK) * BLOCK + cx % BLOCK) as usize;
+        &self.items[self.starts[k] as usize..self.starts[k + 1] as usize]
     }
 
     /// Nearest chord whose type bits meet `mask`, if certain within `MAX_RINGS` rings.
@@ -265,8 +317,7 @@ impl Grid {
                 let mut x = cx - r;
                 while x <= cx + r {
                     if x >= 0 && x < self.nx {
-                        let c = (y * self.nx + x) as usize;
-                        for &i in &self.items[self.start[c] as usize..self.start[c + 1] as usize] {
+                        for &i in self.cell(x, y) {
                             if types[i as usize] & mask == 0 {
                                 continue;
                             }
@@ -304,7 +355,7 @@ impl Grid {
     }
 
     fn heap_bytes(&self) -> usize {
-        (self.start.capacity() + self.items.capacity()) * 4
+        (self.blocks.capacity() + self.starts.capacity() + self.items.capacity()) * 4
     }
 }
 
@@ -667,11 +718,9 @@ mod tests {
                 for p in [a, b] {
                     let cx = (((p[0] - g.x0) / super::CELL_M).floor() as i64).clamp(0, g.nx - 1);
                     let cy = (((p[1] - g.y0) / super::CELL_M).floor() as i64).clamp(0, g.ny - 1);
-                    let k = (cy * g.nx + cx) as usize;
-                    let items = &g.items[g.start[k] as usize..g.start[k + 1] as usize];
                     assert!(
-                        items.contains(&(ci as u32)),
-                        "chord {ci} missing in cell {k}"
+                        g.cell(cx, cy).contains(&(ci as u32)),
+                        "chord {ci} missing in cell {cx},{cy}"
                     );
                 }
             });
