@@ -98,6 +98,7 @@ fn opts(out: PathBuf, jobs: usize, subset: &str) -> EvalOptions {
         resume: false,
         replay_dir: None,
         replay_gif: false,
+        log_dir: None,
     }
 }
 
@@ -207,5 +208,44 @@ fn scenarios_are_reported_as_skipped_by_name() {
             assert!(names.contains(&s.name.as_str()), "{} not reported", s.name);
         }
     }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn evaluation_with_a_log_dir_writes_one_readable_driving_log_per_route() {
+    let file = bench2drive();
+    let route = file.routes.iter().find(|r| r.town == "Town01").unwrap();
+    let dir = std::env::temp_dir().join(format!("priboot-sim-logs-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut o = opts(dir.join("r.json"), 1, &route.id);
+    o.run.world = empty_world().world;
+    o.log_dir = Some(dir.clone());
+    let factory = || -> Box<dyn Agent> { Box::new(Autopilot::new()) };
+    let out = evaluate(&file, &o, &factory, |_, _, _| {}).unwrap();
+    assert_eq!(out.logs.len(), 1);
+    let written = out.logs[0].as_ref().expect("log written").clone();
+    let record = &out.results.checkpoint.records[0];
+    let mut reader = priboot_drivelog::DriveLogReader::open(&written.path).expect("readable");
+    assert_eq!(reader.header().route_id, route.id);
+    assert_eq!(reader.header().agent, "autopilot");
+    let mut frames = 0u64;
+    let mut events = 0u64;
+    let mut last_time = -1.0;
+    while let Some(f) = reader.next_frame().expect("frame") {
+        // Frames are the observations, one per tick, in order.
+        assert!(f.snapshot.time_s > last_time);
+        last_time = f.snapshot.time_s;
+        assert!(!f.snapshot.route.is_empty());
+        events += f
+            .events
+            .iter()
+            .filter(|e| !e.kind.starts_with("scenario_"))
+            .count() as u64;
+        frames += 1;
+    }
+    assert_eq!(frames, written.frames);
+    // One tick per 0.05 s of game time.
+    assert_eq!(frames, (record.meta.duration_game / 0.05).round() as u64);
+    assert_eq!(events, record.num_infractions);
     let _ = std::fs::remove_dir_all(&dir);
 }

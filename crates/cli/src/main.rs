@@ -30,6 +30,8 @@ enum Command {
     Import(cmd::import::ImportArgs),
     /// Drive route files in the closed-loop simulator and score them like Leaderboard 2.0.
     Eval(cmd::eval::EvalArgs),
+    /// Drive route files with a demonstrator and write one driving log (.pdl) per route.
+    Collect(cmd::collect::CollectArgs),
     /// Render PRIBOOT's bird's-eye view at a pose on a map.
     Bev(cmd::bev::BevArgs),
     /// The PRIBOOT network: inspect checkpoints, predict waypoints (needs the `torch` build).
@@ -47,6 +49,7 @@ fn main() -> ExitCode {
         Command::Import(args) => cmd::import::run(args),
         Command::Bev(args) => cmd::bev::run(args),
         Command::Eval(args) => cmd::eval::run(args),
+        Command::Collect(args) => cmd::collect::run(args),
         Command::Model(args) => cmd::model::run(args),
     };
     match result {

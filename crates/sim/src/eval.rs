@@ -2,8 +2,9 @@
 //! in its own seeded world, in parallel, with checkpoint / resume of the results JSON.
 
 use crate::agent::AgentFactory;
+use crate::record::LogRecorder;
 use crate::replay;
-use crate::runner::{run_route_with, NoObserver, RouteRun, RunConfig};
+use crate::runner::{run_route_with, NoObserver, RouteRun, RunConfig, TickObserver};
 use crate::scenario::SkippedScenario;
 use crate::world::MapContext;
 use priboot_map::Map;
@@ -62,6 +63,8 @@ pub struct EvalOptions {
     pub replay_dir: Option<PathBuf>,
     /// With a replay dir: write the BEV GIF too (slow: it renders the BEV).
     pub replay_gif: bool,
+    /// Write one driving log (`<route_id>.pdl`) per route here (`priboot collect`).
+    pub log_dir: Option<PathBuf>,
 }
 
 /// One planned run: a route of the file and a repetition.
@@ -84,6 +87,114 @@ pub struct RouteDone {
     /// Scenario instances of the route that did not act, with why (type not implemented,
     /// bad parameters, setup failed on this map, trigger point not on the route).
     pub skipped_scenarios: Vec<SkippedScenario>,
+    /// The driving log written for this route (with `log_dir`): its result.
+    pub log: Option<Result<LogWritten, String>>,
+}
+
+/// A driving log written by the evaluation.
+#[derive(Clone, Debug)]
+pub struct LogWritten {
+    pub path: PathBuf,
+    pub frames: u64,
+    pub bytes: u64,
+}
+
+/// What one planned route produced: its record, the run (absent when it crashed), the
+/// scenario instances that did not act, and its driving log when one was asked for.
+type ItemResult = (
+    RouteRecord,
+    Option<RouteRun>,
+    Vec<SkippedScenario>,
+    Option<Result<LogWritten, String>>,
+);
+
+/// Runs one planned route: its on-route scenarios acting, a driving log when asked for.
+fn run_item(
+    ctx: &Arc<MapContext>,
+    route: &DenseRoute,
+    item: &EvalItem,
+    agent: &mut dyn crate::agent::Agent,
+    cfg: &RunConfig,
+    opts: &EvalOptions,
+) -> ItemResult {
+    // LB drops scenarios whose trigger is off the route (with a warning); we report them.
+    let on_route = route.scenarios_on_route(&item.route);
+    let mut skipped: Vec<SkippedScenario> = item
+        .route
+        .scenarios
+        .iter()
+        .filter(|s| !on_route.iter().any(|k| std::ptr::eq(*k, *s)))
+        .map(|s| SkippedScenario {
+            name: s.name.clone(),
+            scenario_type: s.scenario_type.clone(),
+            reason: "trigger point not on the route".to_string(),
+        })
+        .collect();
+    let configs: Vec<ScenarioConfig> = on_route.into_iter().cloned().collect();
+    let mut recorder = match &opts.log_dir {
+        None => None,
+        Some(dir) => {
+            let path = dir.join(format!("{}.pdl", item.route_id));
+            match LogRecorder::create(
+                &path,
+                &item.route.town,
+                &item.route.id,
+                agent.name(),
+                &route.points,
+                &configs,
+            ) {
+                Ok(r) => Some(Ok(r)),
+                Err(e) => Some(Err(e.to_string())),
+            }
+        }
+    };
+    let result = {
+        let observer: &mut dyn TickObserver = match recorder.as_mut() {
+            Some(Ok(r)) => r,
+            _ => &mut NoObserver,
+        };
+        run_route_with(
+            ctx,
+            route,
+            &configs,
+            &item.route_id,
+            item.index as i64,
+            agent,
+            cfg,
+            observer,
+        )
+    };
+    let log = recorder.map(|r| {
+        r.and_then(|r| {
+            let path = r.path().to_path_buf();
+            r.finish()
+                .map(|(frames, bytes)| LogWritten {
+                    path,
+                    frames,
+                    bytes,
+                })
+                .map_err(|e| e.to_string())
+        })
+    });
+    match result {
+        Ok(run) => {
+            skipped.extend(run.skipped.iter().cloned());
+            skipped.extend(run.scenarios.iter().filter_map(|o| {
+                o.error.as_ref().map(|e| SkippedScenario {
+                    name: o.name.clone(),
+                    scenario_type: o.scenario_type.clone(),
+                    reason: e.clone(),
+                })
+            }));
+            (run.record.clone(), Some(run), skipped, log)
+        }
+        Err(e) => (
+            failed_record(item, &format!("Simulation crashed ({e})")),
+            None,
+            skipped,
+            log,
+        ),
+    }
 }
 
 /// The evaluation's result.
@@ -97,6 +208,8 @@ pub struct EvalOutput {
     pub resumed: usize,
     /// (route id, skipped instance), sorted.
     pub skipped_scenarios: Vec<(String, SkippedScenario)>,
+    /// Driving logs written this run (with `log_dir`), in completion order.
+    pub logs: Vec<Result<LogWritten, String>>,
 }
 
 /// Parses `0-9,12` into the ids "0".."9", "12" (non-numeric single ids are kept as text).
@@ -254,6 +367,7 @@ pub fn evaluate(
         .map(|(p, i)| (i.index, p))
         .collect();
     let mut skipped_all = Vec::new();
+    let mut logs = Vec::new();
 
     let next = AtomicUsize::new(0);
     let jobs = opts.jobs.max(1).min(todo.len().max(1));
@@ -277,57 +391,14 @@ pub fn evaluate(
                             cfg.gif_every = 10;
                         }
                     }
-                    let (record, run, skipped) = match &dense[&item.route.id] {
+                    let (record, run, skipped, log) = match &dense[&item.route.id] {
                         Err(e) => (
                             failed_record(item, &format!("Simulation crashed ({e})")),
                             None,
                             Vec::new(),
+                            None,
                         ),
-                        Ok(route) => {
-                            // LB drops scenarios whose trigger is off the route (with a
-                            // warning); we report them.
-                            let on_route = route.scenarios_on_route(&item.route);
-                            let mut skipped: Vec<SkippedScenario> = item
-                                .route
-                                .scenarios
-                                .iter()
-                                .filter(|s| !on_route.iter().any(|k| std::ptr::eq(*k, *s)))
-                                .map(|s| SkippedScenario {
-                                    name: s.name.clone(),
-                                    scenario_type: s.scenario_type.clone(),
-                                    reason: "trigger point not on the route".to_string(),
-                                })
-                                .collect();
-                            let configs: Vec<ScenarioConfig> =
-                                on_route.into_iter().cloned().collect();
-                            match run_route_with(
-                                ctx,
-                                route,
-                                &configs,
-                                &item.route_id,
-                                item.index as i64,
-                                agent.as_mut(),
-                                &cfg,
-                                &mut NoObserver,
-                            ) {
-                                Ok(run) => {
-                                    skipped.extend(run.skipped.iter().cloned());
-                                    skipped.extend(run.scenarios.iter().filter_map(|o| {
-                                        o.error.as_ref().map(|e| SkippedScenario {
-                                            name: o.name.clone(),
-                                            scenario_type: o.scenario_type.clone(),
-                                            reason: e.clone(),
-                                        })
-                                    }));
-                                    (run.record.clone(), Some(run), skipped)
-                                }
-                                Err(e) => (
-                                    failed_record(item, &format!("Simulation crashed ({e})")),
-                                    None,
-                                    skipped,
-                                ),
-                            }
-                        }
+                        Ok(route) => run_item(ctx, route, item, agent.as_mut(), &cfg, opts),
                     };
                     let km = record.meta.route_length / 1000.0 * record.scores.score_route / 100.0;
                     let done = RouteDone {
@@ -336,6 +407,7 @@ pub fn evaluate(
                         record,
                         km_driven: km,
                         skipped_scenarios: skipped,
+                        log,
                     };
                     if tx.send((item.index, done, run)).is_err() {
                         break;
@@ -351,6 +423,9 @@ pub fn evaluate(
             records[p] = Some(done.record.clone());
             for sk in &done.skipped_scenarios {
                 skipped_all.push((done.route_id.clone(), sk.clone()));
+            }
+            if let Some(l) = &done.log {
+                logs.push(l.clone());
             }
             if let (Some(dir), Some(run), Ok(route)) = (
                 &opts.replay_dir,
@@ -382,6 +457,7 @@ pub fn evaluate(
         missing_maps: missing,
         resumed,
         skipped_scenarios: skipped_all,
+        logs,
     })
 }
 

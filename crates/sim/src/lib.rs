@@ -14,6 +14,7 @@ pub mod eval;
 pub mod follow;
 pub mod geom;
 pub mod lanes;
+pub mod record;
 pub mod replay;
 pub mod runner;
 pub mod scenario;
@@ -24,8 +25,9 @@ pub mod world;
 
 pub use agent::{Agent, AgentFactory, Observation, RouteFollower};
 pub use ego::{Control, EgoState, VehicleParams};
-pub use eval::{evaluate, parse_subset, EvalError, EvalOptions, EvalOutput, RouteDone};
+pub use eval::{evaluate, parse_subset, EvalError, EvalOptions, EvalOutput, LogWritten, RouteDone};
 pub use lanes::{LaneGraph, LanePath, LanePosition};
+pub use record::LogRecorder;
 pub use runner::{
     run_route, run_route_with, NoObserver, RouteRun, RunConfig, TickObserver, TickRecord,
 };

@@ -59,9 +59,17 @@ pub struct EvalArgs {
     /// With --replay: also a GIF of the BEV (renders the BEV every 10 ticks)
     #[arg(long)]
     pub gif: bool,
+    /// Also write one driving log (<route_id>.pdl) per route into this folder
+    #[arg(long, value_name = "DIR")]
+    pub log_dir: Option<PathBuf>,
 }
 
 pub fn run(a: EvalArgs) -> anyhow::Result<()> {
+    evaluate_and_report(a).map(|_| ())
+}
+
+/// Runs the evaluation with a progress bar, prints what did not run and the score table.
+pub fn evaluate_and_report(a: EvalArgs) -> anyhow::Result<priboot_sim::EvalOutput> {
     if priboot_agents::by_name(&a.agent).is_none() {
         anyhow::bail!(
             "unknown agent '{}' (available: {})",
@@ -103,7 +111,12 @@ pub fn run(a: EvalArgs) -> anyhow::Result<()> {
         resume: a.resume,
         replay_dir: a.replay.clone(),
         replay_gif: a.gif,
+        log_dir: a.log_dir.clone(),
     };
+    if let Some(dir) = &a.log_dir {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("creating log folder {}", dir.display()))?;
+    }
     let agent = a.agent.clone();
     let factory = move || priboot_agents::by_name(&agent).expect("checked above");
     let bar = ProgressBar::new(0);
@@ -154,5 +167,5 @@ pub fn run(a: EvalArgs) -> anyhow::Result<()> {
     println!("{}", report::per_route_table(&routes).to_text());
     println!("{}", report::global_table(&a.agent, &global).to_text());
     println!("results written to {}", a.output.display());
-    Ok(())
+    Ok(out)
 }

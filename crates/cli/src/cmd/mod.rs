@@ -1,4 +1,5 @@
 pub mod bev;
+pub mod collect;
 pub mod demo;
 pub mod eval;
 pub mod import;
