@@ -8,6 +8,7 @@
 //! if its dense length reaches 90 % of the target.
 
 use crate::model::{Route, RouteFile, WeatherKeyframe};
+use crate::placement::{place_scenarios, PlacementSpec};
 use crate::planner::RoutePlanner;
 use priboot_map::{LaneType, Map, Waypoint};
 use rand::{Rng, SeedableRng};
@@ -24,6 +25,8 @@ pub struct RouteGenSpec {
     pub keypoint_spacing_m: f64,
     /// First route id; routes are numbered from it.
     pub first_id: u64,
+    /// Place scenario instances along each route (LB2.0-style long routes); none when `None`.
+    pub scenarios: Option<PlacementSpec>,
 }
 
 impl Default for RouteGenSpec {
@@ -34,6 +37,7 @@ impl Default for RouteGenSpec {
             seed: 1,
             keypoint_spacing_m: 80.0,
             first_id: 0,
+            scenarios: None,
         }
     }
 }
@@ -100,13 +104,21 @@ pub fn generate_routes(map: &Map, spec: &RouteGenSpec) -> Result<RouteFile, Rout
         if dense.length_m() < 0.9 * spec.length_m {
             continue;
         }
+        let scenarios = spec.scenarios.as_ref().map_or_else(Vec::new, |p| {
+            // Each route its own stream, so route k's scenarios do not depend on the others.
+            let placement = PlacementSpec {
+                seed: p.seed ^ (spec.first_id + routes.len() as u64).wrapping_mul(0x9E37_79B9),
+                ..p.clone()
+            };
+            place_scenarios(map, &dense, &placement)
+        });
         routes.push(Route {
             id: (spec.first_id + routes.len() as u64).to_string(),
             town: map.name().to_string(),
             road_id: None,
             weathers: default_weathers(),
             keypoints,
-            scenarios: Vec::new(),
+            scenarios,
             line: 0,
         });
     }

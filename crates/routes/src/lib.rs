@@ -18,6 +18,7 @@ mod gps;
 mod model;
 mod network;
 mod parse;
+mod placement;
 mod planner;
 mod write;
 
@@ -34,6 +35,7 @@ pub use model::{
 };
 pub use network::RoadNetwork;
 pub use parse::{parse_route_file, read_route_file};
+pub use placement::{place_scenarios, placeable_types, PlacementSpec};
 pub use planner::{PlanError, RoutePlanner, RESOLUTION_M};
 pub use priboot_map::Location;
 pub use write::write_route_file;

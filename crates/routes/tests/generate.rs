@@ -99,3 +99,51 @@ fn real_town_routes_and_bad_specs() {
         RouteGenError::TooLong(1e6)
     );
 }
+
+#[test]
+fn long_routes_get_scenarios_on_the_route_every_few_hundred_metres() {
+    let map = Map::from_file(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/data/maps/Town04.xodr"
+    ))
+    .unwrap();
+    let spec = RouteGenSpec {
+        count: 2,
+        length_m: 5000.0,
+        seed: 3,
+        scenarios: Some(priboot_routes::PlacementSpec::default()),
+        ..Default::default()
+    };
+    let file = generate_routes(&map, &spec).unwrap();
+    let planner = RoutePlanner::new(&map);
+    let mut kinds = std::collections::BTreeSet::new();
+    for r in &file.routes {
+        let dense = planner.plan(&r.keypoints).unwrap();
+        // Every trigger is kept by the Leaderboard's own filter.
+        assert_eq!(dense.scenarios_on_route(r).len(), r.scenarios.len());
+        let km = dense.length_m() / 1000.0;
+        let per_km = r.scenarios.len() as f64 / km;
+        assert!(
+            (1.0..=7.0).contains(&per_km),
+            "{per_km:.2} scenarios per km"
+        );
+        for s in &r.scenarios {
+            kinds.insert(s.scenario_type.clone());
+        }
+    }
+    assert!(kinds.len() >= 5, "only {kinds:?}");
+    // Written and read back, the scenarios survive; the same seed gives the same file.
+    let text = write_route_file(&file);
+    let back = parse_route_file(&text, Path::new("g.xml")).unwrap();
+    for (a, b) in file.routes.iter().zip(&back.routes) {
+        assert_eq!(a.scenarios.len(), b.scenarios.len());
+        for (x, y) in a.scenarios.iter().zip(&b.scenarios) {
+            assert_eq!((&x.name, &x.scenario_type), (&y.name, &y.scenario_type));
+            assert_eq!(x.trigger, y.trigger);
+        }
+    }
+    assert_eq!(
+        text,
+        write_route_file(&generate_routes(&map, &spec).unwrap())
+    );
+}
