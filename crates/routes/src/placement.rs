@@ -57,7 +57,7 @@ enum Turn {
     Left,
     Right,
     Straight,
-    AnyTurn,
+    LeftOrRight,
     Any,
 }
 
@@ -198,7 +198,7 @@ const PLACEABLE: &[(&str, Setting, f64)] = &[
     (
         "BlockedIntersection",
         Setting::Junction {
-            turn: Turn::AnyTurn,
+            turn: Turn::LeftOrRight,
             lights: Lights::Either,
         },
         80.0,
@@ -206,7 +206,7 @@ const PLACEABLE: &[(&str, Setting, f64)] = &[
     (
         "VehicleTurningRoute",
         Setting::Junction {
-            turn: Turn::AnyTurn,
+            turn: Turn::LeftOrRight,
             lights: Lights::Either,
         },
         80.0,
@@ -214,7 +214,7 @@ const PLACEABLE: &[(&str, Setting, f64)] = &[
     (
         "VehicleTurningRoutePedestrian",
         Setting::Junction {
-            turn: Turn::AnyTurn,
+            turn: Turn::LeftOrRight,
             lights: Lights::Either,
         },
         80.0,
@@ -388,7 +388,7 @@ fn fits(
                 Turn::Left => option == RoadOption::Left,
                 Turn::Right => option == RoadOption::Right,
                 Turn::Straight => option == RoadOption::Straight,
-                Turn::AnyTurn => matches!(option, RoadOption::Left | RoadOption::Right),
+                Turn::LeftOrRight => matches!(option, RoadOption::Left | RoadOption::Right),
                 Turn::Any => true,
             };
             if !turn_ok {
