@@ -32,6 +32,8 @@ enum Command {
     Eval(cmd::eval::EvalArgs),
     /// Drive route files with a demonstrator and write one driving log (.pdl) per route.
     Collect(cmd::collect::CollectArgs),
+    /// The Leaderboard 2.0 scenario library: list the types, show a clip of one instance.
+    Scenarios(cmd::scenarios::ScenariosArgs),
     /// Render PRIBOOT's bird's-eye view at a pose on a map.
     Bev(cmd::bev::BevArgs),
     /// The PRIBOOT network: inspect checkpoints, predict waypoints (needs the `torch` build).
@@ -50,6 +52,7 @@ fn main() -> ExitCode {
         Command::Bev(args) => cmd::bev::run(args),
         Command::Eval(args) => cmd::eval::run(args),
         Command::Collect(args) => cmd::collect::run(args),
+        Command::Scenarios(args) => cmd::scenarios::run(args),
         Command::Model(args) => cmd::model::run(args),
     };
     match result {

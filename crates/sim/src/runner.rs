@@ -82,6 +82,11 @@ pub struct TickRecord<'a> {
 /// Watches a route run tick by tick (a driving-log writer, a clip recorder).
 pub trait TickObserver {
     fn on_tick(&mut self, record: &TickRecord<'_>);
+    /// Asked after every tick: true ends the run there (a clip recorder that has what it
+    /// wanted). The record then has no end reason.
+    fn wants_stop(&self) -> bool {
+        false
+    }
 }
 
 /// An observer that ignores everything.
@@ -284,6 +289,9 @@ pub fn run_route_with(
             scenarios: &running,
         });
         run.infractions.extend(out.events);
+        if observer.wants_stop() {
+            break;
+        }
         stop_zone = out.active_stop_zone.map(|z| stop_polygon(&z));
         if let Some(end) = out.ended {
             run.end = Some(end);

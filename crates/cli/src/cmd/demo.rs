@@ -83,6 +83,9 @@ pub fn run(a: DemoArgs) -> anyhow::Result<()> {
         seed: a.seed,
         spacing: 80.0,
         first_id: 0,
+        scenarios: false,
+        scenario_gap: "150-400".into(),
+        scenario_types: None,
         output: route_file.clone(),
     })?;
 

@@ -7,4 +7,5 @@ pub mod log;
 pub mod map;
 pub mod model;
 pub mod routes;
+pub mod scenarios;
 pub mod score;

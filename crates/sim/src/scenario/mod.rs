@@ -22,6 +22,7 @@ pub mod cut_ins;
 pub mod flows;
 pub mod junctions;
 pub mod obstacles;
+pub mod params;
 pub mod support;
 
 use crate::ego::Control;
