@@ -6,6 +6,7 @@ use crate::record::LogRecorder;
 use crate::replay;
 use crate::runner::{run_route_with, NoObserver, RouteRun, RunConfig, TickObserver};
 use crate::scenario::SkippedScenario;
+use crate::scenario_stats::{self, ScenarioResult};
 use crate::world::MapContext;
 use priboot_map::Map;
 use priboot_routes::{DenseRoute, Route, RouteFile, RoutePlanner, ScenarioConfig};
@@ -89,6 +90,8 @@ pub struct RouteDone {
     pub skipped_scenarios: Vec<SkippedScenario>,
     /// The driving log written for this route (with `log_dir`): its result.
     pub log: Option<Result<LogWritten, String>>,
+    /// How each acting scenario instance went.
+    pub scenarios: Vec<ScenarioResult>,
 }
 
 /// A driving log written by the evaluation.
@@ -210,6 +213,9 @@ pub struct EvalOutput {
     pub skipped_scenarios: Vec<(String, SkippedScenario)>,
     /// Driving logs written this run (with `log_dir`), in completion order.
     pub logs: Vec<Result<LogWritten, String>>,
+    /// Every acting scenario instance of the routes run now (not the resumed ones), by
+    /// route id in evaluation order.
+    pub scenarios: Vec<(String, ScenarioResult)>,
 }
 
 /// Parses `0-9,12` into the ids "0".."9", "12" (non-numeric single ids are kept as text).
@@ -368,6 +374,7 @@ pub fn evaluate(
         .collect();
     let mut skipped_all = Vec::new();
     let mut logs = Vec::new();
+    let mut scenario_results = Vec::new();
 
     let next = AtomicUsize::new(0);
     let jobs = opts.jobs.max(1).min(todo.len().max(1));
@@ -408,6 +415,10 @@ pub fn evaluate(
                         km_driven: km,
                         skipped_scenarios: skipped,
                         log,
+                        scenarios: run
+                            .as_ref()
+                            .map(|r| scenario_stats::judge(&r.scenarios, &r.infractions))
+                            .unwrap_or_default(),
                     };
                     if tx.send((item.index, done, run)).is_err() {
                         break;
@@ -426,6 +437,9 @@ pub fn evaluate(
             }
             if let Some(l) = &done.log {
                 logs.push(l.clone());
+            }
+            for r in &done.scenarios {
+                scenario_results.push((index, done.route_id.clone(), r.clone()));
             }
             if let (Some(dir), Some(run), Ok(route)) = (
                 &opts.replay_dir,
@@ -458,6 +472,14 @@ pub fn evaluate(
         resumed,
         skipped_scenarios: skipped_all,
         logs,
+        scenarios: {
+            // Evaluation order, whatever order the workers finished in.
+            scenario_results.sort_by_key(|(index, _, _)| *index);
+            scenario_results
+                .into_iter()
+                .map(|(_, id, r)| (id, r))
+                .collect()
+        },
     })
 }
 

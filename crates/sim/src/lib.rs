@@ -18,6 +18,7 @@ pub mod record;
 pub mod replay;
 pub mod runner;
 pub mod scenario;
+pub mod scenario_stats;
 pub mod signals;
 pub mod traffic;
 pub mod walkers;

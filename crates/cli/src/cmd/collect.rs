@@ -66,6 +66,7 @@ pub fn run(a: CollectArgs) -> anyhow::Result<()> {
         replay: None,
         gif: false,
         log_dir: Some(a.output.clone()),
+        scenario_table: None,
     };
     let out = evaluate_and_report(eval)?;
     let (mut frames, mut bytes, mut logs) = (0u64, 0u64, 0usize);

@@ -62,6 +62,9 @@ pub struct EvalArgs {
     /// Also write one driving log (<route_id>.pdl) per route into this folder
     #[arg(long, value_name = "DIR")]
     pub log_dir: Option<PathBuf>,
+    /// Write the per-scenario-type outcome table (Markdown) here
+    #[arg(long, value_name = "FILE")]
+    pub scenario_table: Option<PathBuf>,
 }
 
 pub fn run(a: EvalArgs) -> anyhow::Result<()> {
@@ -161,6 +164,22 @@ pub fn evaluate_and_report(a: EvalArgs) -> anyhow::Result<priboot_sim::EvalOutpu
                 "  {route}: {} ({}): {}",
                 sk.name, sk.scenario_type, sk.reason
             );
+        }
+    }
+    if !out.scenarios.is_empty() {
+        let table = priboot_sim::scenario_stats::table(out.scenarios.iter().map(|(_, r)| r));
+        let (n, ok) = table
+            .values()
+            .fold((0, 0), |(n, ok), s| (n + s.triggered, ok + s.succeeded));
+        eprintln!(
+            "scenarios: {ok} of {n} triggered instances passed cleanly ({} types)",
+            table.len()
+        );
+        if let Some(path) = &a.scenario_table {
+            let source = format!("`{}`", a.routes.display());
+            let md = priboot_sim::scenario_stats::markdown(&table, &a.agent, &source);
+            std::fs::write(path, md).with_context(|| format!("writing {}", path.display()))?;
+            eprintln!("scenario table written to {}", path.display());
         }
     }
     let (routes, global) = out.evaluation.score(ScoringRules::default());
