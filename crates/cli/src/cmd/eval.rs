@@ -10,8 +10,9 @@ use std::path::PathBuf;
 
 /// Drives every route of a route file (× repetitions) with an agent in the simulator, judges
 /// it with the Leaderboard 2.0 route criteria, and writes the Leaderboard's results JSON
-/// (rewritten after every route, with `_checkpoint.progress`). Scenario instances of the
-/// routes are parsed but not acted yet; they are listed as skipped.
+/// (rewritten after every route, with `_checkpoint.progress`). The routes' scenario
+/// instances act as in Leaderboard 2.0 (`priboot scenarios list`); any that cannot (type not
+/// implemented, trigger off the route, setup impossible on the map) are listed by name, with why.
 #[derive(Args)]
 pub struct EvalArgs {
     /// Route file (Leaderboard 2.0 or Bench2Drive XML)
