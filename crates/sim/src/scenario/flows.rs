@@ -1,5 +1,6 @@
-//! Vulnerable road users on straight roads: DynamicObjectCrossing, ParkingCrossingPedestrian,
-//! PedestrianCrossing.
+//! Actor flows on highways and interurban roads: EnterActorFlow(V2), HighwayExit,
+//! MergerIntoSlowTraffic(V2), InterurbanActorFlow, InterurbanAdvancedActorFlow,
+//! SequentialLaneChange.
 
 use super::{Scenario, ScenarioError};
 use priboot_routes::ScenarioConfig;
