@@ -1,0 +1,727 @@
+//! The cut-in family on real towns: HardBreakRoute, ControlLoss and StaticCutIn on their
+//! Bench2Drive instances; ParkingCutIn, HighwayCutIn, ParkingExit and
+//! YieldToEmergencyVehicle on hand-made instances on Town04's highway (whose 3.5 m
+//! shoulders stand in for parking lanes: our towns have no usable Parking lane).
+
+use priboot_agents::Autopilot;
+use priboot_map::{LaneType, Location, Waypoint};
+use priboot_routes::{
+    read_route_file, DenseRoute, Param, ParamValue, RoutePlanner, RoutePoint, ScenarioConfig,
+    TriggerPoint,
+};
+use priboot_sim::scenario::ScenarioManager;
+use priboot_sim::{
+    run_route_with, Agent, Control, MapContext, Observation, RouteFollower, RunConfig,
+    TickObserver, TickRecord, World, WorldConfig, DT_S,
+};
+use priboot_snapshot::{ActorClass, WorldSnapshot};
+use std::path::Path;
+use std::sync::{Arc, OnceLock};
+
+const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data");
+
+fn load(town: &str) -> Arc<MapContext> {
+    let map = priboot_map::Map::from_file(format!("{DATA}/maps/{town}.xodr")).expect("map");
+    Arc::new(MapContext::new(Arc::new(map)))
+}
+
+fn town(name: &str) -> Arc<MapContext> {
+    static T01: OnceLock<Arc<MapContext>> = OnceLock::new();
+    static T02: OnceLock<Arc<MapContext>> = OnceLock::new();
+    static T04: OnceLock<Arc<MapContext>> = OnceLock::new();
+    static T06: OnceLock<Arc<MapContext>> = OnceLock::new();
+    static T10: OnceLock<Arc<MapContext>> = OnceLock::new();
+    let cell = match name {
+        "Town01" => &T01,
+        "Town02" => &T02,
+        "Town04" => &T04,
+        "Town06" => &T06,
+        "Town10HD" => &T10,
+        _ => panic!("no cache for {name}"),
+    };
+    cell.get_or_init(|| load(name)).clone()
+}
+
+fn empty_world(seed: u64) -> WorldConfig {
+    WorldConfig {
+        seed,
+        vehicles: 0,
+        walkers: 0,
+        props: 0,
+        ..WorldConfig::default()
+    }
+}
+
+/// A Bench2Drive route of ours by id: (town, planned route, its scenarios).
+fn bench2drive(id: &str) -> (String, Vec<ScenarioConfig>, Vec<Location>) {
+    static FILE: OnceLock<priboot_routes::RouteFile> = OnceLock::new();
+    let file = FILE.get_or_init(|| {
+        read_route_file(Path::new(&format!("{DATA}/routes/bench2drive220.xml"))).expect("routes")
+    });
+    let r = file.route(id).expect("route id");
+    (r.town.clone(), r.scenarios.clone(), r.keypoints.clone())
+}
+
+fn plan(ctx: &MapContext, keypoints: &[Location]) -> DenseRoute {
+    RoutePlanner::new(&*ctx.map).plan(keypoints).expect("plan")
+}
+
+fn config(kind: &str, at: &Waypoint, params: Vec<(&str, ParamValue)>) -> ScenarioConfig {
+    let l = at.location();
+    ScenarioConfig {
+        name: format!("{kind}_1"),
+        scenario_type: kind.to_string(),
+        trigger: TriggerPoint {
+            location: l,
+            yaw_deg: at.transform.rotation.yaw,
+        },
+        params: params
+            .into_iter()
+            .map(|(name, value)| Param {
+                name: name.to_string(),
+                value,
+                attributes: Vec::new(),
+                line: 0,
+            })
+            .collect(),
+        line: 0,
+    }
+}
+
+fn wp_at(ctx: &MapContext, x: f64, y: f64) -> Waypoint {
+    ctx.map
+        .get_waypoint(Location::new(x, y, 0.0), true, LaneType::DRIVING)
+        .expect("driving lane")
+}
+
+/// The route runner's loop, open: agent → scenarios → world, with the world at hand.
+struct Drive {
+    world: World,
+    manager: ScenarioManager,
+    follower: RouteFollower,
+    points: Vec<RoutePoint>,
+    snap: WorldSnapshot,
+    started: bool,
+}
+
+/// What one tick did to the ego's control.
+struct Tick {
+    agent: Control,
+    applied: Control,
+}
+
+impl Drive {
+    fn new(
+        ctx: &Arc<MapContext>,
+        route: &DenseRoute,
+        cfgs: &[ScenarioConfig],
+        w: WorldConfig,
+    ) -> Drive {
+        let start = route.points[0].waypoint.transform;
+        let world = World::new(Arc::clone(ctx), w.clone(), start);
+        let (manager, skipped) = ScenarioManager::new(&route.points, cfgs, w.seed);
+        assert!(skipped.is_empty(), "{skipped:?}");
+        let snap = world.snapshot();
+        Drive {
+            world,
+            manager,
+            follower: RouteFollower::default(),
+            points: route.points.clone(),
+            snap,
+            started: false,
+        }
+    }
+
+    fn tick(&mut self, agent: &mut dyn Agent) -> Tick {
+        if self.world.frame() == 0 && !self.started {
+            agent.setup(&self.points);
+            self.started = true;
+        }
+        self.follower.truncate(&self.points, self.world.ego());
+        self.world.snapshot_into(&mut self.snap);
+        self.snap.route = self
+            .follower
+            .remaining(&self.points)
+            .iter()
+            .take(120)
+            .map(|p| p.location().into())
+            .collect();
+        let control = {
+            let obs = Observation {
+                world: &self.world,
+                snapshot: &self.snap,
+                ego: self.world.ego(),
+                route: self.follower.remaining(&self.points),
+                command: self.follower.command(&self.points),
+                target_point: self.follower.target_point(&self.points, self.world.ego()),
+                speed_limit_kmh: priboot_sim::runner::ego_speed_limit_kmh(&self.world),
+                block_time_s: self.follower.block_time_s,
+                speed_mps: self.follower.speed_mps,
+                time_s: self.world.time_s(),
+                bev: None,
+            };
+            agent.run_step(&obs)
+        };
+        self.follower.update_block_time(DT_S);
+        let mut applied = control;
+        self.manager.tick(
+            &mut self.world,
+            &self.points,
+            self.follower.head,
+            &mut applied,
+        );
+        self.world.step(applied);
+        self.follower.update_speed(self.world.ego(), DT_S);
+        Tick {
+            agent: control,
+            applied,
+        }
+    }
+
+    fn running(&self) -> bool {
+        !self.manager.running().is_empty()
+    }
+
+    fn ended(&self) -> bool {
+        self.manager
+            .outcomes()
+            .iter()
+            .all(|o| o.ended_s.is_some() || o.error.is_some())
+    }
+}
+
+/// Longitudinal / lateral offset of (x, y) from the ego (x forward, y right).
+fn ego_frame(w: &World, x: f64, y: f64) -> (f64, f64) {
+    let e = w.ego();
+    let (s, c) = e.yaw_deg.to_radians().sin_cos();
+    let (dx, dy) = (x - e.x, y - e.y);
+    (c * dx + s * dy, -s * dx + c * dy)
+}
+
+/// Scripted vehicles of the scenarios, by id.
+fn scripted_vehicles(w: &World) -> Vec<(u64, [f64; 4], f64)> {
+    w.scripted()
+        .iter()
+        .filter(|a| a.type_id.starts_with("vehicle."))
+        .map(|a| (a.id, a.pose, a.velocity[0].hypot(a.velocity[1])))
+        .collect()
+}
+
+// ---------------------------------------------------------------- HardBreakRoute
+
+/// Puts a background vehicle on the route `ahead_m` metres from its start.
+fn background_vehicle_ahead(d: &mut Drive, ahead_m: f64) -> u64 {
+    let mut acc = 0.0;
+    let mut k = 0;
+    while k + 1 < d.points.len() && acc < ahead_m {
+        let (p, q) = (d.points[k].location(), d.points[k + 1].location());
+        acc += (q.x - p.x).hypot(q.y - p.y);
+        k += 1;
+    }
+    let g = d.world.graph();
+    let path = g.path_of_lane(d.points[k].waypoint.lane_index).unwrap();
+    let dd = g.path(path).d_at_road_s(d.points[k].waypoint.s);
+    let script = priboot_sim::traffic::VehicleScript::new(999);
+    let id = d
+        .world
+        .spawn_scenario_vehicle("vehicle.toyota.prius", path, dd, 8.0, Vec::new(), script)
+        .unwrap();
+    d.world.release_vehicle(id); // plain background traffic from now on
+    id
+}
+
+fn hard_break_on(route_id: &str) {
+    let (town_name, cfgs, keypoints) = bench2drive(route_id);
+    let ctx = town(&town_name);
+    let route = plan(&ctx, &keypoints);
+    assert_eq!(cfgs[0].scenario_type, "HardBreakRoute");
+    let mut d = Drive::new(&ctx, &route, &cfgs, empty_world(3));
+    let lead = background_vehicle_ahead(&mut d, 45.0);
+    let mut agent = Autopilot::new();
+    let mut trigger_s = None;
+    let mut speed_at_trigger = 0.0;
+    let mut max_decel: f64 = 0.0;
+    let mut stopped_by_8s = false;
+    let mut resumed = false;
+    let mut last_speed = d.world.vehicle(lead).unwrap().speed_mps;
+    for _ in 0..20 * 40 {
+        d.tick(&mut agent);
+        let t = d.world.time_s();
+        let Some(v) = d.world.vehicle(lead) else {
+            panic!("{route_id}: lead vehicle gone at {t} s");
+        };
+        if trigger_s.is_none() && d.running() {
+            trigger_s = Some(t);
+            speed_at_trigger = v.speed_mps;
+            let (ahead, _) = ego_frame(&d.world, v.pose[0], v.pose[1]);
+            assert!(ahead > 0.0, "the lead vehicle is in front at the trigger");
+        }
+        if let Some(t0) = trigger_s {
+            max_decel = max_decel.max((last_speed - v.speed_mps) / DT_S);
+            let since = t - t0;
+            if (8.0..9.5).contains(&since) {
+                stopped_by_8s |= v.speed_mps < 0.05;
+            }
+            if since > 10.5 && v.speed_mps > 2.0 {
+                resumed = true;
+                break;
+            }
+        }
+        last_speed = v.speed_mps;
+    }
+    assert!(
+        trigger_s.is_some(),
+        "{route_id}: never triggered; ego {:?} outcomes {:?}",
+        d.world.ego(),
+        d.manager.outcomes()
+    );
+    assert!(
+        speed_at_trigger > 3.0,
+        "{route_id}: lead moving at the trigger ({speed_at_trigger})"
+    );
+    assert!(
+        max_decel > 6.0,
+        "{route_id}: hard braking, got {max_decel} m/s²"
+    );
+    assert!(
+        stopped_by_8s,
+        "{route_id}: lead stands still during the 10 s"
+    );
+    assert!(resumed, "{route_id}: lead drives on after 10 s");
+}
+
+#[test]
+fn hard_break_route_town01_front_vehicle_brakes_hard_then_resumes() {
+    hard_break_on("24781");
+}
+
+#[test]
+fn hard_break_route_town10hd_front_vehicle_brakes_hard_then_resumes() {
+    hard_break_on("24330");
+}
+
+#[test]
+fn hard_break_route_town04_front_vehicle_brakes_hard_then_resumes() {
+    hard_break_on("26406");
+}
+
+// ---------------------------------------------------------------- ControlLoss
+
+/// Runs a ControlLoss instance; returns the applied controls and the number of noisy ticks.
+fn control_loss_on(route_id: &str, seed: u64) -> (Vec<Control>, usize) {
+    let (town_name, cfgs, keypoints) = bench2drive(route_id);
+    let ctx = town(&town_name);
+    let route = plan(&ctx, &keypoints);
+    assert_eq!(cfgs[0].scenario_type, "ControlLoss");
+    let mut d = Drive::new(&ctx, &route, &cfgs, empty_world(seed));
+    let mut agent = Autopilot::new();
+    let mut applied = Vec::new();
+    let mut noisy = 0;
+    let mut near_debris = [0usize; 3];
+    let mut seen_debris = false;
+    for _ in 0..20 * 30 {
+        let debris: Vec<_> = d
+            .world
+            .scripted()
+            .iter()
+            .filter(|a| a.type_id.starts_with("static.prop.dirtdebris"))
+            .map(|a| (a.pose, a.collides))
+            .collect();
+        if !debris.is_empty() {
+            seen_debris = true;
+            assert_eq!(debris.len(), 3, "three debris props");
+            assert!(debris.iter().all(|(_, c)| !c), "debris does not collide");
+        }
+        let e = *d.world.ego();
+        let near = debris
+            .iter()
+            .position(|(p, _)| (p[0] - e.x).hypot(p[1] - e.y) < 2.0);
+        let running_before = d.running();
+        let t = d.tick(&mut agent);
+        let changed = t.applied != t.agent;
+        if changed {
+            noisy += 1;
+            let k = near.unwrap_or_else(|| panic!("{route_id}: noise away from the debris"));
+            near_debris[k] += 1;
+            // The quirk: steer clamped to [0, 1] on noisy ticks.
+            assert!((0.0..=1.0).contains(&t.applied.steer));
+        } else {
+            assert!(
+                near.is_none() || !running_before,
+                "{route_id}: no noise near debris"
+            );
+        }
+        applied.push(t.applied);
+        if d.ended() && seen_debris {
+            break;
+        }
+    }
+    assert!(seen_debris, "{route_id}: debris spawned");
+    assert!(
+        near_debris.iter().all(|&n| n > 0),
+        "{route_id}: noise at each debris {near_debris:?}"
+    );
+    (applied, noisy)
+}
+
+#[test]
+fn control_loss_noise_only_near_debris_on_three_real_routes() {
+    for id in ["24841", "24784", "24340"] {
+        let (_, noisy) = control_loss_on(id, 5);
+        assert!(noisy >= 6, "{id}: {noisy} noisy ticks");
+    }
+}
+
+#[test]
+fn control_loss_noise_is_seeded() {
+    let (a, _) = control_loss_on("24841", 5);
+    let (b, _) = control_loss_on("24841", 5);
+    let (c, _) = control_loss_on("24841", 6);
+    assert_eq!(a, b, "same seed, same perturbed controls");
+    assert_ne!(a, c, "another seed, other noise");
+}
+
+// ---------------------------------------------------------------- cut-ins
+
+/// Watches the scripted car that starts moving: true once it stands in the ego's lane
+/// (|lateral| < 0.5 m of the ego's lane centre, heading along it) ahead of the ego within
+/// `max_ahead_m`. Returns (cut-in seen, ego collided with it).
+fn watch_cut_in(
+    d: &mut Drive,
+    agent: &mut dyn Agent,
+    ticks: usize,
+    max_ahead_m: f64,
+) -> (bool, Option<u64>) {
+    let mut mover: Option<u64> = None;
+    let mut seen = false;
+    for _ in 0..ticks {
+        d.tick(agent);
+        if mover.is_none() {
+            mover = scripted_vehicles(&d.world)
+                .into_iter()
+                .find(|(_, _, v)| *v > 0.5)
+                .map(|(id, _, _)| id);
+        }
+        if let (Some(id), Some(lane)) = (mover, d.world.ego_lane()) {
+            if let Some(a) = d.world.scripted().iter().find(|a| a.id == id) {
+                let g = d.world.graph();
+                let here = g.locate(
+                    a.pose[0],
+                    a.pose[1],
+                    Some(a.pose[3]),
+                    LaneType::DRIVING,
+                    3.0,
+                );
+                let (ahead, _) = ego_frame(&d.world, a.pose[0], a.pose[1]);
+                let same_lane = here.is_some_and(|h| {
+                    h.lateral.abs() < 0.5
+                        && (h.path == lane.path || g.path(lane.path).next.contains(&h.path))
+                });
+                if same_lane && ahead > 0.0 && ahead < max_ahead_m {
+                    if !seen && std::env::var_os("CUTINS_DEBUG").is_some() {
+                        eprintln!(
+                            "cut-in at t={:.2}: {ahead:.1} m ahead, ego {:.1} m/s, car {:.1} m/s",
+                            d.world.time_s(),
+                            d.world.ego().speed_mps,
+                            a.velocity[0].hypot(a.velocity[1])
+                        );
+                    }
+                    seen = true;
+                }
+            }
+        }
+        if seen && d.ended() {
+            break;
+        }
+    }
+    (seen, mover)
+}
+
+#[test]
+fn static_cut_in_town06_queue_then_one_car_cuts_into_the_ego_lane() {
+    let (town_name, cfgs, keypoints) = bench2drive("25358");
+    let ctx = town(&town_name);
+    let route = plan(&ctx, &keypoints);
+    assert_eq!(cfgs[0].scenario_type, "StaticCutIn");
+    let mut d = Drive::new(&ctx, &route, &cfgs, empty_world(2));
+    let mut agent = Autopilot::new();
+    // Until the trigger there is no queue; at the trigger six stopped cars appear beside
+    // the ego lane, 11 m apart.
+    let mut queue = Vec::new();
+    for _ in 0..20 * 20 {
+        d.tick(&mut agent);
+        queue = scripted_vehicles(&d.world);
+        if !queue.is_empty() {
+            break;
+        }
+    }
+    assert_eq!(queue.len(), 6, "2 behind + the cut-in car + 3 in front");
+    assert!(queue.iter().all(|(_, _, v)| *v == 0.0));
+    let trig = wp_at(&ctx, cfgs[0].trigger.location.x, cfgs[0].trigger.location.y);
+    for w in queue.windows(2) {
+        let (a, b) = (w[0].1, w[1].1);
+        let gap = (a[0] - b[0]).hypot(a[1] - b[1]);
+        // 11 m along the lane; the chord is shorter where the lane bends.
+        assert!(gap > 10.0 && gap < 11.2, "gap {gap}");
+    }
+    for (_, p, _) in &queue {
+        let lane = wp_at(&ctx, p[0], p[1]);
+        assert_ne!(
+            lane.lane_id, trig.lane_id,
+            "the queue stands in the side lane"
+        );
+        assert_eq!(lane.lane_id.signum(), trig.lane_id.signum());
+    }
+    let (seen, mover) = watch_cut_in(&mut d, &mut agent, 20 * 30, 40.0);
+    assert_eq!(
+        mover,
+        Some(queue[2].0),
+        "the third car of the queue cuts in"
+    );
+    assert!(
+        seen,
+        "the cut-in car ends up in the ego lane ahead of the ego"
+    );
+}
+
+/// Town04's eastern highway (road 40), driving towards −x: lanes −1..−4 and a 3.5 m shoulder.
+fn town04_highway() -> (Arc<MapContext>, Waypoint) {
+    let ctx = town("Town04");
+    let outer = wp_at(&ctx, -150.0, 5.8);
+    assert_eq!((outer.road_id, outer.lane_id), (40, -4), "{outer:?}");
+    let shoulder = ctx.map.right_lane(&outer).expect("shoulder");
+    assert!(shoulder.lane_type == LaneType::SHOULDER && shoulder.lane_width > 3.0);
+    (ctx, outer)
+}
+
+fn along(ctx: &MapContext, wp: &Waypoint, d: f64) -> Waypoint {
+    if d >= 0.0 {
+        ctx.map.next(wp, d)[0]
+    } else {
+        ctx.map.previous(wp, -d)[0]
+    }
+}
+
+#[test]
+fn parking_cut_in_town04_parked_car_pulls_into_the_ego_lane() {
+    let (ctx, outer) = town04_highway();
+    let trigger = along(&ctx, &outer, 20.0);
+    let cfg = config("ParkingCutIn", &trigger, vec![]);
+    let end = along(&ctx, &trigger, 130.0);
+    let route = plan(&ctx, &[outer.location(), end.location()]);
+    let mut d = Drive::new(&ctx, &route, &[cfg], empty_world(4));
+    let mut agent = Autopilot::new();
+    d.tick(&mut agent);
+    let parked = scripted_vehicles(&d.world);
+    assert_eq!(parked.len(), 2, "blocker and cut-in car parked");
+    for (_, p, _) in &parked {
+        let lane = ctx
+            .map
+            .get_waypoint(Location::new(p[0], p[1], 0.0), true, LaneType::ANY)
+            .unwrap();
+        assert_eq!(
+            lane.lane_type,
+            LaneType::SHOULDER,
+            "parked on the side lane"
+        );
+    }
+    let (seen, mover) = watch_cut_in(&mut d, &mut agent, 20 * 30, 30.0);
+    assert_eq!(
+        mover,
+        Some(parked[1].0),
+        "the car 35 m past the trigger pulls out"
+    );
+    assert!(
+        seen,
+        "the cut-in car ends up in the ego lane ahead of the ego"
+    );
+}
+
+/// Town04's on-ramp (road 23) that joins lane −4 of road 41 after the junction at x ≈ −400.
+fn town04_ramp_start(ctx: &MapContext, back_m: f64) -> Waypoint {
+    let ramp_end = wp_at(ctx, -383.0, -14.0);
+    assert_eq!(
+        (ramp_end.road_id, ramp_end.lane_id),
+        (23, -3),
+        "{ramp_end:?}"
+    );
+    along(ctx, &ramp_end, -back_m)
+}
+
+#[test]
+fn highway_cut_in_town04_ramp_car_merges_in_front_of_the_ego() {
+    let (ctx, outer) = town04_highway();
+    let start = wp_at(&ctx, -200.0, 5.8);
+    let trigger = along(&ctx, &start, 20.0);
+    let ramp = town04_ramp_start(&ctx, 70.0);
+    let l = ramp.location();
+    let cfg = config(
+        "HighwayCutIn",
+        &trigger,
+        vec![(
+            "other_actor_location",
+            ParamValue::Location {
+                location: l,
+                yaw_deg: None,
+            },
+        )],
+    );
+    let after = wp_at(&ctx, -425.0, 6.0);
+    assert_eq!((after.road_id, after.lane_id), (41, -4), "{after:?}");
+    let end = along(&ctx, &after, 60.0);
+    let route = plan(&ctx, &[start.location(), end.location()]);
+    let _ = outer;
+    let mut d = Drive::new(&ctx, &route, &[cfg], empty_world(5));
+    let mut agent = Autopilot::new();
+    let mut car = None;
+    let mut speeds = Vec::new();
+    let mut in_front = false;
+    for _ in 0..20 * 60 {
+        d.tick(&mut agent);
+        if car.is_none() {
+            car = d
+                .world
+                .vehicles()
+                .iter()
+                .find(|v| v.script.is_some())
+                .map(|v| {
+                    let at = (v.pose[0] - l.x).hypot(v.pose[1] - l.y);
+                    assert!(at < 2.0, "spawned at other_actor_location ({at} m)");
+                    v.id
+                });
+        }
+        let Some(id) = car else { continue };
+        let Some(v) = d.world.vehicle(id) else { break };
+        speeds.push(v.speed_mps);
+        if let Some(lane) = d.world.ego_lane() {
+            let (ahead, _) = ego_frame(&d.world, v.pose[0], v.pose[1]);
+            if v.path == lane.path && ahead > 0.0 && ahead < 30.0 {
+                if !in_front && std::env::var_os("CUTINS_DEBUG").is_some() {
+                    eprintln!(
+                        "merged at t={:.2}: {ahead:.1} m ahead, ego {:.1} m/s, car {:.1} m/s",
+                        d.world.time_s(),
+                        d.world.ego().speed_mps,
+                        v.speed_mps
+                    );
+                }
+                in_front = true;
+            }
+        }
+    }
+    assert!(car.is_some(), "the ramp car appears at the trigger");
+    let (lo, hi) = speeds
+        .iter()
+        .fold((f64::MAX, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
+    assert!(
+        hi - lo > 1.0,
+        "its speed is adapted to the ego's arrival ({lo}..{hi})"
+    );
+    assert!(
+        in_front,
+        "it merges into the ego's lane just in front of the ego"
+    );
+}
+
+// ---------------------------------------------------------------- ParkingExit
+
+struct Watch<F: FnMut(&TickRecord<'_>)>(F);
+impl<F: FnMut(&TickRecord<'_>)> TickObserver for Watch<F> {
+    fn on_tick(&mut self, r: &TickRecord<'_>) {
+        (self.0)(r)
+    }
+}
+
+fn parking_exit_run(agent: &mut dyn Agent) -> (priboot_sim::RouteRun, Vec<WorldSnapshot>) {
+    let (ctx, outer) = town04_highway();
+    let start = along(&ctx, &outer, 10.0);
+    let cfg = config(
+        "ParkingExit",
+        &start,
+        vec![
+            ("front_vehicle_distance", ParamValue::Integer(9)),
+            ("behind_vehicle_distance", ParamValue::Integer(9)),
+        ],
+    );
+    let end = along(&ctx, &start, 120.0);
+    let route = plan(&ctx, &[start.location(), end.location()]);
+    let run_cfg = RunConfig {
+        world: empty_world(8),
+        ..RunConfig::default()
+    };
+    let mut first = Vec::new();
+    let mut obs = Watch(|r: &TickRecord<'_>| {
+        if r.tick < 2 {
+            first.push(r.snapshot.clone());
+        }
+    });
+    let run = run_route_with(
+        &ctx,
+        &route,
+        &[cfg],
+        "RouteScenario_parking_exit_rep0",
+        0,
+        agent,
+        &run_cfg,
+        &mut obs,
+    )
+    .expect("run");
+    (run, first)
+}
+
+#[test]
+fn parking_exit_town04_ego_starts_between_two_parked_cars_and_autopilot_pulls_out_into_the_flow() {
+    let (run, first) = parking_exit_run(&mut Autopilot::new());
+    // Tick 1 (after the setup at tick 0): the ego on the shoulder, between the parked cars.
+    let snap = &first[1];
+    let e = &snap.ego.pose;
+    let (ctx, _) = town04_highway();
+    let l = Location::new(e.location.x, e.location.y, e.location.z);
+    let under = ctx.map.get_waypoint(l, true, LaneType::ANY).unwrap();
+    assert_eq!(
+        under.lane_type,
+        LaneType::SHOULDER,
+        "the ego starts in the parking lane"
+    );
+    let (s, c) = e.yaw_deg.to_radians().sin_cos();
+    let mut ahead = Vec::new();
+    for a in snap
+        .actors
+        .iter()
+        .filter(|a| a.class == ActorClass::Vehicle && a.velocity.x.hypot(a.velocity.y) < 0.01)
+    {
+        let (dx, dy) = (
+            a.pose.location.x - e.location.x,
+            a.pose.location.y - e.location.y,
+        );
+        let (fwd, lat) = (c * dx + s * dy, -s * dx + c * dy);
+        if lat.abs() < 0.8 {
+            ahead.push(fwd);
+        }
+    }
+    ahead.sort_by(f64::total_cmp);
+    assert_eq!(
+        ahead.len(),
+        2,
+        "two parked cars in line with the ego: {ahead:?}"
+    );
+    assert!(
+        ahead[0] < -8.0 && ahead[0] > -10.0,
+        "behind at 9 m: {ahead:?}"
+    );
+    assert!(ahead[1] > 8.0 && ahead[1] < 10.0, "ahead at 9 m: {ahead:?}");
+    // The autopilot pulls out without looking back: it hits the flow.
+    let outcome = &run.scenarios[0];
+    if std::env::var_os("CUTINS_DEBUG").is_some() {
+        eprintln!(
+            "{outcome:?}\n{:#?}\n{:?}",
+            run.record.infractions, run.record.scores
+        );
+    }
+    assert!(outcome.triggered_s.is_some(), "{outcome:?}");
+    assert!(
+        !run.record.infractions.collisions_vehicle.is_empty(),
+        "autopilot leaves the spot without checking traffic: {:#?}",
+        run.record.infractions
+    );
+    assert!(run.record.scores.score_penalty < 1.0);
+}
