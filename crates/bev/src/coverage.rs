@@ -11,6 +11,9 @@
 pub struct CoverageAccumulator {
     cols: usize,
     rows: usize,
+    /// `cols`, `rows` as f32 (u64 -> f32 is a multi-instruction conversion).
+    cols_f: f32,
+    rows_f: f32,
     stride: usize,
     acc: Vec<f32>,
     /// Touched cells per row: a bit per 16-column block.
@@ -21,7 +24,7 @@ pub struct CoverageAccumulator {
 }
 
 /// Columns per dirty-tracking block.
-const BLOCK: usize = 16;
+const BLOCK: usize = 8;
 
 /// Bits of the blocks that hold columns lo..hi.
 #[inline]
@@ -30,20 +33,12 @@ fn blocks(lo: usize, hi: usize) -> u64 {
     (u64::MAX >> (63 - b1)) & (u64::MAX << b0)
 }
 
-/// floor for x >= 0 without a libm call (the baseline x86-64 target has no roundss).
+/// ceil for x in [0, 2^31) without a libm call (the baseline x86-64 target has no
+/// roundss); f32 -> i32 is the cheapest float -> int conversion there.
 #[inline]
-fn floor_pos(x: f32) -> f32 {
-    (x as u32) as f32
-}
-
-#[inline]
-fn ceil_pos(x: f32) -> f32 {
-    let f = floor_pos(x);
-    if f < x {
-        f + 1.0
-    } else {
-        f
-    }
+fn ceil_i32(x: f32) -> i32 {
+    let t = x as i32;
+    t + ((t as f32) < x) as i32
 }
 
 impl CoverageAccumulator {
@@ -53,6 +48,8 @@ impl CoverageAccumulator {
         CoverageAccumulator {
             cols,
             rows,
+            cols_f: cols as f32,
+            rows_f: rows as f32,
             stride,
             acc: vec![0.0; stride * rows],
             dirty: vec![0; rows],
@@ -69,29 +66,37 @@ impl CoverageAccumulator {
         }
         // Twice the signed area (shoelace); orient so every polygon contributes +1 inside.
         let mut area2 = 0.0f32;
-        for i in 0..n {
-            let (a, b) = (pts[i], pts[(i + 1) % n]);
+        let mut a = pts[n - 1];
+        for &b in pts {
             area2 += a[0] * b[1] - b[0] * a[1];
+            a = b;
         }
         if area2 == 0.0 || !area2.is_finite() {
             return;
         }
         let sign = if area2 > 0.0 { 1.0 } else { -1.0 };
-        for i in 0..n {
-            let (a, b) = (pts[i], pts[(i + 1) % n]);
+        let mut a = pts[n - 1];
+        for &b in pts {
             self.add_edge_clipped(a, b, sign);
+            a = b;
         }
     }
 
     /// Splits an edge at x = 0 and x = cols; outside parts run along the border, where
     /// their area still counts for the pixels inside.
+    #[inline]
     fn add_edge_clipped(&mut self, a: [f32; 2], b: [f32; 2], sign: f32) {
-        let w = self.cols as f32;
+        let w = self.cols_f;
         if a[0] >= 0.0 && a[0] <= w && b[0] >= 0.0 && b[0] <= w {
             self.add_line(a, b, sign); // the common case: inside
             return;
         }
-        if (a[1] < 0.0 && b[1] < 0.0) || (a[1] >= self.rows as f32 && b[1] >= self.rows as f32) {
+        self.add_edge_split(a, b, sign, w);
+    }
+
+    #[inline(never)]
+    fn add_edge_split(&mut self, a: [f32; 2], b: [f32; 2], sign: f32, w: f32) {
+        if (a[1] < 0.0 && b[1] < 0.0) || (a[1] >= self.rows_f && b[1] >= self.rows_f) {
             return; // above or below the grid: no row to touch
         }
         let mut cuts = [0.0f32, 1.0, 1.0, 1.0];
@@ -121,6 +126,7 @@ impl CoverageAccumulator {
 
     /// One edge with x inside [0, cols]: per pixel row, the signed area it leaves to its
     /// right, spread over the cells it crosses.
+    #[inline]
     fn add_line(&mut self, p: [f32; 2], q: [f32; 2], sign: f32) {
         if p[1] == q[1] {
             return;
@@ -130,105 +136,136 @@ impl CoverageAccumulator {
         } else {
             (-sign, q, p)
         };
+        let rows = self.rows_f;
+        // (Also rejects NaN.)
+        if !(q[1] > 0.0 && p[1] < rows) {
+            return;
+        }
         let dxdy = (q[0] - p[0]) / (q[1] - p[1]);
-        let r0 = floor_pos(p[1].max(0.0)) as usize;
-        let r1 = ceil_pos(q[1].clamp(0.0, self.rows as f32)) as usize;
+        let y_top = p[1].max(0.0);
+        let y_bot = q[1].min(rows);
+        // y_top, y_bot in [0, rows]: truncation is floor.
+        let r0 = y_top as i32;
+        let r1 = ceil_i32(y_bot);
         if r0 >= r1 {
             return;
         }
+        let (r0, r1) = (r0 as usize, r1 as usize);
         self.r0 = self.r0.min(r0);
         self.r1 = self.r1.max(r1);
-        let acc = &mut self.acc[..];
         let stride = self.stride;
-        for (row, dirty) in self.dirty.iter_mut().enumerate().take(r1).skip(r0) {
-            let ya = p[1].max(row as f32);
-            let yb = q[1].min(row as f32 + 1.0);
-            if yb <= ya {
-                continue;
-            }
-            let d = (yb - ya) * dir;
-            let xa = p[0] + (ya - p[1]) * dxdy;
+        let acc = &mut self.acc[..];
+        // Row by row, with the row's top and bottom as running f32 values (no int -> float
+        // conversion per row) and x at both from the edge's start (no drift).
+        let mut ya = y_top;
+        let mut xa = p[0] + (ya - p[1]) * dxdy;
+        let mut row_end = r0 as f32 + 1.0;
+        let mut base = r0 * stride;
+        for dirty in &mut self.dirty[r0..r1] {
+            let yb = row_end.min(y_bot);
             let xb = p[0] + (yb - p[1]) * dxdy;
+            let d = (yb - ya) * dir;
             let (x0, x1) = if xa < xb { (xa, xb) } else { (xb, xa) };
-            let base = row * stride;
-            let x0i = floor_pos(x0);
-            let x1c = ceil_pos(x1);
-            let i0 = base + x0i as usize;
-            if x1c <= x0i + 1.0 {
+            (ya, xa, row_end) = (yb, xb, row_end + 1.0);
+            // x0 >= 0 (up to rounding, where truncation still gives 0): truncation is floor.
+            let c0 = x0 as i32;
+            let x0i = c0 as f32;
+            let c0 = c0 as usize;
+            let line = &mut acc[base..base + stride];
+            base += stride;
+            if x1 <= x0i + 1.0 {
                 // Within one cell: its share right of the mean x carries to the next cell.
                 let xm = 0.5 * (x0 + x1) - x0i;
-                acc[i0] += d * (1.0 - xm);
-                acc[i0 + 1] += d * xm;
-                *dirty |= blocks(i0 - base, i0 - base + 2);
+                line[c0] += d * (1.0 - xm);
+                line[c0 + 1] += d * xm;
+                *dirty |= blocks(c0, c0 + 2);
             } else {
+                let c1 = ceil_i32(x1) as usize; // one past the last crossed cell
                 let s = 1.0 / (x1 - x0);
                 let f0 = x0 - x0i;
                 let a0 = 0.5 * s * (1.0 - f0) * (1.0 - f0);
-                let f1 = x1 - x1c + 1.0;
+                let f1 = x1 - c1 as f32 + 1.0;
                 let am = 0.5 * s * f1 * f1;
-                let i1 = base + x1c as usize; // one past the last crossed cell
-                acc[i0] += d * a0;
-                if i1 == i0 + 2 {
-                    acc[i0 + 1] += d * (1.0 - a0 - am);
+                line[c0] += d * a0;
+                if c1 == c0 + 2 {
+                    line[c0 + 1] += d * (1.0 - a0 - am);
                 } else {
                     let a1 = s * (1.5 - f0);
-                    acc[i0 + 1] += d * (a1 - a0);
-                    for c in &mut acc[i0 + 2..i1 - 1] {
+                    line[c0 + 1] += d * (a1 - a0);
+                    for c in &mut line[c0 + 2..c1 - 1] {
                         *c += d * s;
                     }
-                    let a2 = a1 + (i1 - i0 - 3) as f32 * s;
-                    acc[i1 - 1] += d * (1.0 - a2 - am);
+                    let a2 = a1 + (c1 - c0 - 3) as f32 * s;
+                    line[c1 - 1] += d * (1.0 - a2 - am);
                 }
-                acc[i1] += d * am;
-                *dirty |= blocks(i0 - base, i1 - base + 1);
+                line[c1] += d * am;
+                *dirty |= blocks(c0, c1 + 1);
             }
         }
     }
 
-    /// Resolves the layer: calls `f(index, coverages)` for runs of pixels of one row
-    /// (index = row * cols + col of the run's first pixel; coverages in [0, 1], mostly > 0)
-    /// and clears the buffer.
-    pub fn drain(&mut self, mut f: impl FnMut(usize, &[f32])) {
-        let mut run = [0f32; BLOCK];
+    /// Resolves the layer: calls `f(index, run)` for runs of pixels of one row (index =
+    /// row * cols + col of the run's first pixel; coverages in [0, 1], mostly > 0) and
+    /// clears the buffer. Runs of touched blocks come cell by cell, the untouched blocks
+    /// between them (inside a shape) as one constant run.
+    pub fn drain(&mut self, mut f: impl FnMut(usize, Run<'_>)) {
+        let mut run = [0f32; RUN];
+        let cols = self.cols;
         for row in self.r0..self.r1.min(self.rows) {
             let mut dirty = std::mem::take(&mut self.dirty[row]);
             if dirty == 0 {
                 continue;
             }
             let base = row * self.stride;
-            let out = row * self.cols;
+            let out = row * cols;
             let mut sum = 0.0f32;
-            let mut col = (dirty.trailing_zeros() as usize) * BLOCK;
-            // Walk the row from the first dirty block: dirty blocks cell by cell, clean
-            // blocks at the constant running sum (inside a shape) or skipped (outside).
-            while dirty != 0 && col < self.cols {
-                let b = col / BLOCK;
-                let end = ((b + 1) * BLOCK).min(self.cols);
-                if dirty & (1 << b) != 0 {
-                    for (r, v) in run.iter_mut().zip(&mut self.acc[base + col..base + end]) {
+            let mut b = dirty.trailing_zeros() as usize;
+            loop {
+                // Blocks b..e are touched: resolve them cell by cell.
+                let e = b + (dirty >> b).trailing_ones() as usize;
+                let (c0, c1) = ((b * BLOCK).min(cols), (e * BLOCK).min(cols));
+                let mut c = c0;
+                while c < c1 {
+                    let ce = (c + RUN).min(c1);
+                    for (r, v) in run.iter_mut().zip(&mut self.acc[base + c..base + ce]) {
                         sum += *v;
                         *v = 0.0;
                         *r = sum.abs().min(1.0);
                     }
-                    f(out + col, &run[..end - col]);
-                    dirty &= !(1 << b);
-                } else {
-                    let a = sum.abs().min(1.0);
-                    if a > 1e-4 {
-                        run.fill(a);
-                        f(out + col, &run[..end - col]);
-                    }
+                    f(out + c, Run::Cells(&run[..ce - c]));
+                    c = ce;
                 }
-                col = end;
+                dirty &= if e >= 64 { 0 } else { u64::MAX << e };
+                if dirty == 0 {
+                    break;
+                }
+                // Untouched blocks e..b at the running sum (inside a shape) or skipped.
+                b = dirty.trailing_zeros() as usize;
+                let (k0, k1) = (c1, (b * BLOCK).min(cols));
+                let a = sum.abs().min(1.0);
+                if k1 > k0 && a > 1e-4 {
+                    f(out + k0, Run::Constant(k1 - k0, a));
+                }
             }
             // Contributions beyond the last column (edges clamped to the right border).
-            for v in &mut self.acc[base + self.cols.min(col)..base + self.stride] {
+            for v in &mut self.acc[base + cols..base + self.stride] {
                 *v = 0.0;
             }
         }
         self.r0 = usize::MAX;
         self.r1 = 0;
     }
+}
+
+/// Most cells [`CoverageAccumulator::drain`] hands over at once.
+const RUN: usize = 64;
+
+/// A run of resolved coverage.
+pub enum Run<'a> {
+    /// One coverage per pixel.
+    Cells(&'a [f32]),
+    /// `len` pixels at the same coverage.
+    Constant(usize, f32),
 }
 
 #[cfg(test)]
@@ -241,7 +278,10 @@ mod tests {
             acc.add_polygon(p);
         }
         let mut out = vec![0.0; cols * rows];
-        acc.drain(|i, run| out[i..i + run.len()].copy_from_slice(run));
+        acc.drain(|i, run| match run {
+            Run::Cells(c) => out[i..i + c.len()].copy_from_slice(c),
+            Run::Constant(n, a) => out[i..i + n].fill(a),
+        });
         assert!(acc.acc.iter().all(|&v| v == 0.0), "drain clears");
         out
     }

@@ -7,7 +7,7 @@ use priboot_map::Map;
 use priboot_snapshot::WorldSnapshot;
 
 use crate::config::BevConfig;
-use crate::coverage::CoverageAccumulator;
+use crate::coverage::{CoverageAccumulator, Run};
 use crate::image::RgbImage;
 use crate::layers::{Layer, LAYER_COUNT};
 use crate::raster::Rasterizer;
@@ -245,16 +245,37 @@ impl BevRenderer {
                 .as_deref_mut()
                 .map(|m| &mut m[layer.index() * n..(layer.index() + 1) * n]);
             self.acc.drain(|k0, run| {
-                let m = run.len();
+                let m = match run {
+                    Run::Cells(c) => c.len(),
+                    Run::Constant(n, _) => n,
+                };
                 let (r, g, b) = (&mut r[k0..k0 + m], &mut g[k0..k0 + m], &mut b[k0..k0 + m]);
-                for i in 0..m {
-                    let a = run[i];
-                    r[i] += (col[0] - r[i]) * a;
-                    g[i] += (col[1] - g[i]) * a;
-                    b[i] += (col[2] - b[i]) * a;
+                // Channel by channel, with the colour in locals: loops the compiler vectorises.
+                match run {
+                    Run::Cells(a) => {
+                        for (dst, c) in [(r, col[0]), (g, col[1]), (b, col[2])] {
+                            for (v, &a) in dst.iter_mut().zip(a) {
+                                *v += (c - *v) * a;
+                            }
+                        }
+                    }
+                    // Inside a shape: the layer's colour.
+                    Run::Constant(_, a) if a >= 1.0 => {
+                        r.fill(col[0]);
+                        g.fill(col[1]);
+                        b.fill(col[2]);
+                    }
+                    Run::Constant(_, a) => {
+                        for (dst, c) in [(r, col[0]), (g, col[1]), (b, col[2])] {
+                            dst.iter_mut().for_each(|v| *v += (c - *v) * a);
+                        }
+                    }
                 }
                 if let Some(p) = plane.as_deref_mut() {
-                    p[k0..k0 + m].copy_from_slice(run);
+                    match run {
+                        Run::Cells(a) => p[k0..k0 + m].copy_from_slice(a),
+                        Run::Constant(n, a) => p[k0..k0 + n].fill(a),
+                    }
                 }
             });
         }
