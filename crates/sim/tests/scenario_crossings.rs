@@ -13,11 +13,14 @@ use priboot_sim::{run_route_with, NoObserver, RunConfig, WorldConfig};
 /// Per walker id: (time, pose, speed, hit) every tick it exists.
 type Tracks = std::collections::BTreeMap<u64, Vec<(f64, [f64; 4], f64, bool)>>;
 
-fn track(route_id: &str, kind: &str) -> (Vec<RoutePoint>, Tracks, Vec<(String, [f64; 4])>) {
+/// Other scenario actors: (type id, pose when first seen).
+type Props = Vec<(String, [f64; 4])>;
+
+fn track(route_id: &str, kind: &str) -> (Vec<RoutePoint>, Tracks, Props) {
     let (ctx, route, sc) = b2d_route(route_id);
     let cfg = only(&sc, kind);
     let mut walkers = Tracks::new();
-    let mut others: Vec<(String, [f64; 4])> = Vec::new();
+    let mut others: Props = Vec::new();
     let manager = run(&ctx, &route, &[cfg], CAREFUL, 90.0, |t| {
         for a in t.world.scripted() {
             if a.type_id.starts_with("walker.") {

@@ -287,11 +287,12 @@ fn priority_at_junction_freezes_the_ego_light_green_until_it_leaves_the_junction
     assert!(after.iter().any(|s| s.contains(&Green)), "lights released");
 }
 
-fn watch_crosser(
-    route_id: &str,
-    kind: &str,
-    class_prefix: &str,
-) -> (Vec<(f64, [f64; 4], [f64; 2])>, [f64; 2], f64, bool) {
+/// (time, pose, velocity) of the crossing actor every tick it exists.
+type Track = Vec<(f64, [f64; 4], [f64; 2])>;
+
+/// The crossing actor's track, the exit lane line it crosses (point, yaw), and whether the
+/// ego hit it.
+fn watch_crosser(route_id: &str, kind: &str, class_prefix: &str) -> (Track, [f64; 2], f64, bool) {
     let (ctx, route, sc) = b2d_route(route_id);
     let cfg = retyped(&sc[0], kind);
     let j = junction_of(&route, &cfg);
@@ -489,4 +490,49 @@ fn t_junction_real_instances_trigger_and_spawn_nothing() {
         );
         assert!(!o.timed_out);
     }
+}
+
+#[test]
+fn every_type_of_the_family_is_implemented_and_bad_parameters_are_named() {
+    for kind in [
+        "BlockedIntersection",
+        "PriorityAtJunction",
+        "OppositeVehicleRunningRedLight",
+        "OppositeVehicleTakingPriority",
+        "VehicleTurningRoute",
+        "VehicleTurningRoutePedestrian",
+        "T_Junction",
+        "VanillaNonSignalizedTurn",
+        "VanillaNonSignalizedTurnEncounterStopsign",
+        "VanillaSignalizedTurnEncounterGreenLight",
+        "VanillaSignalizedTurnEncounterRedLight",
+        "DynamicObjectCrossing",
+        "ParkingCrossingPedestrian",
+        "PedestrianCrossing",
+    ] {
+        assert!(priboot_sim::scenario::is_implemented(kind), "{kind}");
+    }
+    let (_, _, sc) = b2d_route("26944");
+    let bad = with_direction(retyped(&sc[0], "OppositeVehicleRunningRedLight"), "up");
+    let e = priboot_sim::scenario::build(&bad)
+        .unwrap()
+        .err()
+        .expect("bad direction");
+    assert!(e.to_string().contains("direction"), "{e}");
+    let (_, _, sc) = b2d_route("24211");
+    let mut bad = sc[0].clone();
+    let angle = bad
+        .params
+        .iter_mut()
+        .find(|p| p.name == "crossing_angle")
+        .unwrap();
+    angle.value = ParamValue::Number(95.0);
+    let e = priboot_sim::scenario::build(&bad)
+        .unwrap()
+        .err()
+        .expect("bad angle");
+    assert!(
+        e.to_string().contains("crossing_angle") && e.to_string().contains("95"),
+        "{e}"
+    );
 }
