@@ -23,7 +23,7 @@ const fn bp(type_id: &'static str, x: f64, y: f64, z: f64, f: f64, w: u32) -> Ve
 }
 
 /// Cars, vans, trucks, a bus, emergency vehicles, bicycles and motorbikes.
-pub const VEHICLES: [VehicleBlueprint; 16] = [
+pub const VEHICLES: [VehicleBlueprint; 17] = [
     bp("vehicle.tesla.model3", 2.40, 1.08, 0.74, 0.85, 10),
     bp("vehicle.audi.a2", 1.85, 0.90, 0.77, 0.85, 8),
     bp("vehicle.toyota.prius", 2.27, 1.01, 0.76, 0.85, 10),
@@ -47,6 +47,8 @@ pub const VEHICLES: [VehicleBlueprint; 16] = [
     bp("vehicle.bh.crossbike", 0.74, 0.43, 0.55, 0.45, 2),
     bp("vehicle.gazelle.omafiets", 0.92, 0.32, 0.55, 0.45, 2),
     bp("vehicle.kawasaki.ninja", 1.02, 0.40, 0.64, 0.9, 2),
+    // Scenario-only (weight 0): one of HazardAtSideLane's bicycle models.
+    bp("vehicle.diamondback.century", 0.82, 0.19, 0.56, 0.45, 0),
 ];
 
 /// Pedestrian blueprints (CARLA's walkers share one capsule-sized box).

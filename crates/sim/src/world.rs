@@ -99,6 +99,8 @@ pub struct ScriptedActor {
     pub hit: bool,
     /// Whether the ego's collision sensor reports it (false for flat debris).
     pub collides: bool,
+    /// CARLA `VehicleLightState` bits (police lights, hazard blinkers); 0 = off.
+    pub light_state: u32,
 }
 
 impl ScriptedActor {
@@ -292,6 +294,7 @@ impl World {
             blocks_traffic,
             hit: false,
             collides: true,
+            light_state: 0,
         });
         id
     }
