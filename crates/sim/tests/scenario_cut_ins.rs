@@ -318,6 +318,7 @@ fn control_loss_on(route_id: &str, seed: u64) -> (Vec<Control>, usize) {
     let mut applied = Vec::new();
     let mut noisy = 0;
     let mut near_debris = [0usize; 3];
+    let mut throttle_noise = [0.0f64; 3];
     let mut seen_debris = false;
     for _ in 0..20 * 30 {
         let debris: Vec<_> = d
@@ -343,6 +344,7 @@ fn control_loss_on(route_id: &str, seed: u64) -> (Vec<Control>, usize) {
             noisy += 1;
             let k = near.unwrap_or_else(|| panic!("{route_id}: noise away from the debris"));
             near_debris[k] += 1;
+            throttle_noise[k] += t.applied.throttle - t.agent.throttle;
             // The quirk: steer clamped to [0, 1] on noisy ticks.
             assert!((0.0..=1.0).contains(&t.applied.steer));
         } else {
@@ -650,7 +652,7 @@ fn parking_exit_run(agent: &mut dyn Agent) -> (priboot_sim::RouteRun, Vec<WorldS
     };
     let mut first = Vec::new();
     let mut obs = Watch(|r: &TickRecord<'_>| {
-        if r.tick < 2 {
+        if r.tick < 2 || r.tick % 20 == 0 {
             first.push(r.snapshot.clone());
         }
     });
@@ -709,6 +711,14 @@ fn parking_exit_town04_ego_starts_between_two_parked_cars_and_autopilot_pulls_ou
         "behind at 9 m: {ahead:?}"
     );
     assert!(ahead[1] > 8.0 && ahead[1] < 10.0, "ahead at 9 m: {ahead:?}");
+    // A flow of vehicles at up to 60 km/h drives past the spot.
+    let fast = first
+        .iter()
+        .flat_map(|s| s.actors.iter())
+        .filter(|a| a.class == ActorClass::Vehicle && a.velocity.x.hypot(a.velocity.y) > 12.0)
+        .map(|a| a.id)
+        .collect::<std::collections::HashSet<_>>();
+    assert!(fast.len() >= 3, "flow vehicles passing: {}", fast.len());
     // The autopilot pulls out without looking back: it hits the flow.
     let outcome = &run.scenarios[0];
     if std::env::var_os("CUTINS_DEBUG").is_some() {
@@ -724,4 +734,234 @@ fn parking_exit_town04_ego_starts_between_two_parked_cars_and_autopilot_pulls_ou
         run.record.infractions
     );
     assert!(run.record.scores.score_penalty < 1.0);
+}
+
+// ---------------------------------------------------------------- YieldToEmergencyVehicle
+
+/// Follows the route with a pure-pursuit controller at 30 km/h, moving one lane to the right
+/// (and staying there) as soon as an emergency vehicle is within 60 m: a driver that yields.
+struct Yielder {
+    offset_m: f64,
+}
+
+impl Agent for Yielder {
+    fn name(&self) -> &str {
+        "yielder"
+    }
+    fn run_step(&mut self, obs: &Observation<'_>) -> Control {
+        let e = obs.ego;
+        let ev_close = obs.snapshot.actors.iter().any(|a| {
+            a.class == ActorClass::EmergencyVehicle
+                && (a.pose.location.x - e.x).hypot(a.pose.location.y - e.y) < 60.0
+        });
+        if ev_close {
+            self.offset_m = 3.5;
+        }
+        let Some(p) = obs
+            .route
+            .iter()
+            .find(|p| (p.location().x - e.x).hypot(p.location().y - e.y) > 10.0)
+            .or(obs.route.last())
+        else {
+            return Control::brake(1.0);
+        };
+        let t = p.waypoint.transform;
+        let (ts, tc) = t.rotation.yaw.to_radians().sin_cos();
+        let (gx, gy) = (
+            t.location.x - ts * self.offset_m,
+            t.location.y + tc * self.offset_m,
+        );
+        let (s, c) = e.yaw_deg.to_radians().sin_cos();
+        let (dx, dy) = (gx - e.x, gy - e.y);
+        let (fwd, lat) = (c * dx + s * dy, -s * dx + c * dy);
+        let ld = fwd.hypot(lat).max(1.0);
+        let delta = (2.0 * 2.85 * (lat / ld) / ld).atan();
+        let steer = (delta.to_degrees() / 70.0).clamp(-1.0, 1.0);
+        let dv = 30.0 / 3.6 - e.speed_mps;
+        Control {
+            throttle: (0.4 * dv).clamp(0.0, 0.75),
+            brake: (-0.3 * dv).clamp(0.0, 1.0),
+            steer,
+            ..Control::default()
+        }
+    }
+}
+
+/// Per tick: ego (x, y, yaw, speed) and the EV's (x, y, speed) when there is one.
+type YieldTrace = Vec<([f64; 4], Option<[f64; 3]>)>;
+
+fn yield_run(agent: &mut dyn Agent, distance: i64) -> (priboot_sim::RouteRun, YieldTrace) {
+    let (ctx, outer) = town04_highway();
+    let lane3 = ctx
+        .map
+        .left_lane(&along(&ctx, &outer, 20.0))
+        .expect("lane -3");
+    assert_eq!(lane3.lane_id, -3);
+    let trigger = along(&ctx, &lane3, 30.0);
+    let cfg = config(
+        "YieldToEmergencyVehicle",
+        &trigger,
+        vec![("distance", ParamValue::Integer(distance))],
+    );
+    let after = ctx
+        .map
+        .left_lane(&wp_at(&ctx, -425.0, 6.0))
+        .expect("road 41 lane -3");
+    let end = along(&ctx, &after, 60.0);
+    let route = plan(&ctx, &[lane3.location(), end.location()]);
+    let run_cfg = RunConfig {
+        world: empty_world(9),
+        ..RunConfig::default()
+    };
+    let mut trace = Vec::new();
+    let mut obs = Watch(|r: &TickRecord<'_>| {
+        let s = r.snapshot;
+        let e = &s.ego.pose;
+        let ev = s
+            .actors
+            .iter()
+            .find(|a| a.class == ActorClass::EmergencyVehicle)
+            .map(|a| {
+                [
+                    a.pose.location.x,
+                    a.pose.location.y,
+                    a.velocity.x.hypot(a.velocity.y),
+                ]
+            });
+        let speed = s.ego.velocity.x.hypot(s.ego.velocity.y);
+        trace.push(([e.location.x, e.location.y, e.yaw_deg, speed], ev));
+    });
+    let run = run_route_with(
+        &ctx,
+        &route,
+        &[cfg],
+        "RouteScenario_yield_rep0",
+        0,
+        agent,
+        &run_cfg,
+        &mut obs,
+    )
+    .expect("run");
+    (run, trace)
+}
+
+/// Longitudinal offset of the EV from the ego (+ ahead).
+fn ev_ahead(ego: &[f64; 4], ev: &[f64; 3]) -> f64 {
+    let (s, c) = ego[2].to_radians().sin_cos();
+    c * (ev[0] - ego[0]) + s * (ev[1] - ego[1])
+}
+
+#[test]
+fn yield_to_emergency_vehicle_autopilot_stays_in_front_and_is_scored() {
+    let (run, trace) = yield_run(&mut Autopilot::new(), 90);
+    let first = trace
+        .iter()
+        .position(|(_, ev)| ev.is_some())
+        .expect("the EV appears");
+    let (ego, ev) = (trace[first].0, trace[first].1.unwrap());
+    let behind = -ev_ahead(&ego, &ev);
+    assert!(
+        (80.0..100.0).contains(&behind),
+        "spawned ~90 m behind the ego: {behind}"
+    );
+    // It closes in from behind, faster than the ego, to within 50 m.
+    let faster = trace[first..]
+        .iter()
+        .filter_map(|(e, ev)| ev.map(|v| (e, v)))
+        .filter(|(e, v)| -ev_ahead(e, v) > 50.0)
+        .any(|(e, v)| v[2] > e[3] + 6.0 && e[3] > 5.0);
+    assert!(faster, "the EV drives at the ego's speed + 25 km/h");
+    let closest = trace
+        .iter()
+        .filter_map(|(e, ev)| ev.map(|v| (e[0] - v[0]).hypot(e[1] - v[1])))
+        .fold(f64::MAX, f64::min);
+    assert!(closest < 50.0, "it comes within 50 m ({closest})");
+    assert!(
+        trace
+            .iter()
+            .all(|(e, ev)| ev.is_none_or(|v| ev_ahead(e, &v) < 0.0)),
+        "never passes"
+    );
+    let outcome = &run.scenarios[0];
+    assert!(outcome.ended_s.is_some(), "{outcome:?}");
+    assert_eq!(
+        run.record
+            .infractions
+            .yield_emergency_vehicle_infractions
+            .len(),
+        1,
+        "{:#?}",
+        run.record.infractions
+    );
+}
+
+#[test]
+fn yield_to_emergency_vehicle_a_driver_that_gives_way_is_not_scored() {
+    let (run, trace) = yield_run(&mut Yielder { offset_m: 0.0 }, 90);
+    let passed = trace
+        .iter()
+        .any(|(e, ev)| ev.is_some_and(|v| ev_ahead(e, &v) > 5.0));
+    assert!(passed, "the EV overtakes the ego");
+    assert!(run.scenarios[0].ended_s.is_some());
+    assert!(
+        run.record
+            .infractions
+            .yield_emergency_vehicle_infractions
+            .is_empty(),
+        "{:#?}",
+        run.record.infractions
+    );
+    assert!(run.record.infractions.collisions_vehicle.is_empty());
+}
+
+// ---------------------------------------------------------------- registry
+
+#[test]
+fn the_family_claims_its_types_with_parameters_and_blocking_as_lb20() {
+    use priboot_sim::scenario::{build, is_implemented};
+    let (ctx, outer) = town04_highway();
+    let _ = ctx;
+    for kind in priboot_sim::scenario::cut_ins::TYPES {
+        assert!(is_implemented(kind), "{kind}");
+    }
+    let blocking = |kind: &str, params| {
+        build(&config(kind, &outer, params))
+            .unwrap()
+            .unwrap()
+            .blocking()
+    };
+    assert!(
+        blocking("ParkingExit", vec![]),
+        "ParkingExit runs a ScenarioTimeout"
+    );
+    for kind in [
+        "HardBreakRoute",
+        "ParkingCutIn",
+        "StaticCutIn",
+        "ControlLoss",
+        "YieldToEmergencyVehicle",
+    ] {
+        assert!(!blocking(kind, vec![]), "{kind}");
+    }
+    let bad = build(&config(
+        "ParkingExit",
+        &outer,
+        vec![("direction", ParamValue::Text("up".into()))],
+    ));
+    let e = bad.unwrap().err().expect("bad direction").to_string();
+    assert!(
+        e.contains("ParkingExit_1") && e.contains("direction"),
+        "{e}"
+    );
+    let e = build(&config("HighwayCutIn", &outer, vec![]))
+        .unwrap()
+        .err()
+        .expect("location required");
+    assert!(e.to_string().contains("other_actor_location"), "{e}");
+    let e = build(&config(
+        "YieldToEmergencyVehicle",
+        &outer,
+        vec![("distance", ParamValue::Integer(-5))],
+    ));
+    assert!(e.unwrap().is_err());
 }

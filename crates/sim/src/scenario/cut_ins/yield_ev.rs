@@ -1,6 +1,9 @@
 //! YieldToEmergencyVehicle: at the trigger an emergency vehicle (firetruck, ambulance or
-//! police car, seeded) appears `distance` metres (default 140) behind the ego on its route
-//! and follows the route at the ego's speed + 25 %. Once it is within 50 m the ego has
+//! police car, seeded) appears `distance` metres (default 140) behind the trigger on the
+//! ego's route and follows the route at the ego's speed + 25 km/h (scenario_runner's
+//! `AdaptiveConstantVelocityAgentBehavior(speed_increment=25)`: km/h, so facts §8.3's
+//! "+25 %" reads the increment as a percentage; we follow the code), with no acceleration
+//! limit while its road is free (a `ConstantVelocityAgent`). Once it is within 50 m the ego has
 //! 10 s to let it pass; the scenario ends when the EV is in front of the ego and has driven
 //! 50 m since, or when those 10 s expire. The EV queues behind the ego rather than hit it,
 //! so an ego that stays in its lane ends the scenario in front of it: the criteria's
@@ -10,7 +13,7 @@ use super::common::route_paths;
 use crate::lanes::LaneGraph;
 use crate::scenario::support::param_f64;
 use crate::scenario::{Scenario, ScenarioCtx, ScenarioError, Status};
-use crate::traffic::VehicleScript;
+use crate::traffic::{Reason, VehicleScript};
 use priboot_criteria::ScenarioHook;
 use priboot_map::{Location, Rotation, Transform};
 use priboot_routes::{RoutePoint, ScenarioConfig};
@@ -21,16 +24,14 @@ pub const EV_TYPES: [&str; 3] = [
     "vehicle.ford.ambulance",
     "vehicle.dodge.charger_police_2020",
 ];
-/// EV speed relative to the ego's.
-pub const SPEED_FACTOR: f64 = 1.25;
+/// How much faster than the ego the EV drives, m/s (25 km/h).
+pub const SPEED_INCREMENT_MPS: f64 = 25.0 / 3.6;
 /// The yield window opens when the EV is this close, metres.
 pub const CLOSE_DISTANCE_M: f64 = 50.0;
 /// Seconds the ego has to give way once the EV is close.
 pub const YIELD_TIME_S: f64 = 10.0;
 /// The scenario ends once the EV, in front, drove this far, metres.
 pub const PASSED_DRIVE_M: f64 = 50.0;
-/// Slowest EV cruise speed, m/s: our floor, so that an ego standing still is still reached.
-pub const MIN_EV_SPEED_MPS: f64 = 5.0;
 
 pub struct YieldToEmergencyVehicle {
     distance_m: f64,
@@ -110,7 +111,7 @@ impl Scenario for YieldToEmergencyVehicle {
 
     fn tick(&mut self, ctx: &mut ScenarioCtx<'_>) -> Status {
         let v_ego = ctx.world.ego().speed_mps.max(0.0);
-        let target = (v_ego * SPEED_FACTOR).max(MIN_EV_SPEED_MPS);
+        let target = v_ego + SPEED_INCREMENT_MPS;
         if self.ev.is_none() {
             let Some((path, d, plan)) = start_behind(
                 ctx.world.graph(),
@@ -159,8 +160,14 @@ impl Scenario for YieldToEmergencyVehicle {
                 },
             },
         });
-        if let Some(s) = ctx.world.vehicle_mut(id).and_then(|v| v.script.as_mut()) {
-            s.target_speed_mps = Some(target);
+        if let Some(v) = ctx.world.vehicle_mut(id) {
+            // Constant velocity while nothing holds it back; braking is the traffic model's.
+            if v.reason == Reason::Free {
+                v.speed_mps = target;
+            }
+            if let Some(s) = v.script.as_mut() {
+                s.target_speed_mps = Some(target);
+            }
         }
         let (dx, dy) = (e.x - pose[0], e.y - pose[1]);
         if self.close_since_s.is_none() && dx.hypot(dy) < CLOSE_DISTANCE_M {
