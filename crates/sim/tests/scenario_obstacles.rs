@@ -671,6 +671,38 @@ fn construction_obstacles_of_the_bench2drive_routes_close_their_lane() {
 }
 
 #[test]
+fn autopilot_drives_into_the_town06_construction_and_times_the_scenario_out() {
+    // BasicAgent looks for vehicles and lights only: the arrow board is no hazard to it.
+    let (town_name, keypoints, cfg) = b2d("24367", "ConstructionObstacle");
+    let ctx = town(&town_name);
+    let dense = route_part(&ctx, &keypoints, &cfg.trigger.location);
+    let run_cfg = RunConfig {
+        world: empty(),
+        ..RunConfig::default()
+    };
+    let run = run_route_with(
+        &ctx,
+        &dense,
+        std::slice::from_ref(&cfg),
+        "RouteScenario_24367_rep0",
+        0,
+        &mut Autopilot::new(),
+        &run_cfg,
+        &mut priboot_sim::NoObserver,
+    )
+    .expect("run");
+    let rec = &run.record;
+    assert_eq!(rec.infractions.collisions_layout.len(), 1, "{rec:#?}");
+    assert!(
+        rec.infractions.collisions_layout[0].contains("static.prop.trafficwarning"),
+        "{rec:#?}"
+    );
+    assert_eq!(rec.infractions.scenario_timeouts.len(), 1, "{rec:#?}");
+    assert!(rec.infractions.vehicle_blocked.is_empty(), "{rec:#?}");
+    assert!(run.scenarios[0].timed_out);
+}
+
+#[test]
 fn construction_two_ways_on_town01() {
     let ctx = town("Town01");
     let wp = two_way_spot(&ctx.map, 110.0);
