@@ -169,3 +169,28 @@ fn autopilot_ignores_the_crossing_pedestrian_and_is_scored_for_hitting_it() {
         run.record.scores
     );
 }
+
+#[test]
+fn a_walker_the_ego_hits_stops_where_it_was_hit() {
+    let (ctx, route, sc) = b2d_route("24211");
+    let cfg = only(&sc, "DynamicObjectCrossing");
+    let mut after_hit: Vec<([f64; 4], [f64; 2])> = Vec::new();
+    run(&ctx, &route, &[cfg], RECKLESS, 60.0, |t| {
+        if let Some(a) = t
+            .world
+            .scripted()
+            .iter()
+            .find(|a| a.type_id.starts_with("walker."))
+        {
+            if a.hit {
+                after_hit.push((a.pose, a.velocity));
+            }
+        }
+    });
+    assert!(after_hit.len() > 5, "the reckless ego hit the walker");
+    let p0 = after_hit[0].0;
+    for (p, v) in &after_hit {
+        assert_eq!(p, &p0, "a knocked-down walker does not move");
+        assert_eq!(v, &[0.0, 0.0]);
+    }
+}

@@ -536,3 +536,54 @@ fn every_type_of_the_family_is_implemented_and_bad_parameters_are_named() {
         "{e}"
     );
 }
+
+#[test]
+fn autopilot_in_traffic_runs_every_instance_on_our_towns_without_setup_errors() {
+    let ids = [
+        ("27494", "BlockedIntersection"),
+        ("26944", "OppositeVehicleRunningRedLight"),
+        ("24211", "DynamicObjectCrossing"),
+        ("24224", "DynamicObjectCrossing"),
+        ("24294", "ParkingCrossingPedestrian"),
+        ("25863", "PedestrianCrossing"),
+        ("27529", "PedestrianCrossing"),
+        ("25968", "VanillaSignalizedTurnEncounterGreenLight"),
+        ("25975", "VanillaSignalizedTurnEncounterGreenLight"),
+        ("26458", "T_Junction"),
+        ("28035", "T_Junction"),
+        ("28048", "T_Junction"),
+        ("28111", "T_Junction"),
+        ("28154", "T_Junction"),
+    ];
+    let cfg = priboot_sim::RunConfig {
+        world: priboot_sim::WorldConfig {
+            vehicles: 12,
+            walkers: 6,
+            seed: 5,
+            ..priboot_sim::WorldConfig::default()
+        },
+        ..priboot_sim::RunConfig::default()
+    };
+    for (id, kind) in ids {
+        let (ctx, route, sc) = b2d_route(id);
+        assert!(sc.iter().any(|s| s.scenario_type == kind), "{id}");
+        let dense = priboot_routes::DenseRoute { points: route };
+        let mut agent = priboot_agents::Autopilot::new();
+        let run = priboot_sim::run_route_with(
+            &ctx,
+            &dense,
+            &sc,
+            &format!("RouteScenario_{id}_rep0"),
+            0,
+            &mut agent,
+            &cfg,
+            &mut priboot_sim::NoObserver,
+        )
+        .expect("run");
+        assert!(run.skipped.is_empty(), "{id}: {:?}", run.skipped);
+        for o in &run.scenarios {
+            assert!(o.error.is_none(), "{id}: {o:?}");
+            assert!(o.triggered_s.is_some(), "{id}: {o:?}");
+        }
+    }
+}

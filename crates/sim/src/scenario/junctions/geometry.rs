@@ -30,6 +30,14 @@ pub fn route_junction(route: &[RoutePoint], from: usize) -> Option<RouteJunction
     })
 }
 
+/// Centre and radius of the area the route crosses junction `j` in (the midpoint of its
+/// entry and exit points, half their distance + 5 m).
+pub fn junction_area(route: &[RoutePoint], j: &RouteJunction) -> ([f64; 2], f64) {
+    let (a, b) = (route[j.entry].location(), route[j.exit].location());
+    let r = 0.5 * (b.x - a.x).hypot(b.y - a.y) + 5.0;
+    ([0.5 * (a.x + b.x), 0.5 * (a.y + b.y)], r)
+}
+
 /// Route distance from index `a` to index `b` (0 when b <= a), metres.
 pub fn route_distance(route: &[RoutePoint], a: usize, b: usize) -> f64 {
     let hi = b.min(route.len().saturating_sub(1));

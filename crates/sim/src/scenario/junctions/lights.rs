@@ -102,11 +102,15 @@ impl Scenario for JunctionLights {
         let signals = ctx.world.signals();
         self.lights = signals.lights_of_junction(j.junction_id);
         self.ego = ego_light(signals, ctx.world.graph(), ctx.route, &j);
-        let signalized = matches!(self.kind, LightKind::VanillaGreen | LightKind::VanillaRed);
+        // scenario_runner raises here too ("No traffic lights found, nothing to do here").
+        let signalized = matches!(
+            self.kind,
+            LightKind::PriorityAtJunction | LightKind::VanillaGreen | LightKind::VanillaRed
+        );
         if signalized && self.lights.is_empty() {
             return Err(ScenarioError::setup(
                 ctx.config,
-                "the junction has no traffic lights (use the non-signalized version)",
+                "the junction has no traffic lights",
             ));
         }
         Ok(())

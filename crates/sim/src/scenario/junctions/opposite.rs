@@ -223,6 +223,8 @@ impl Scenario for OppositeVehicle {
                 script.ignore_junctions = true;
                 script.ignore_ego = true;
                 script.fixed_plan = true;
+                // ConstantVelocityAgent with ignore_vehicles: nothing slows it down.
+                script.constant_speed = true;
                 script.target_speed_mps = Some(ADVERSARY_SPEED_MPS);
                 let (path, d) = plan.spawn;
                 self.vehicle = ctx.world.spawn_scenario_vehicle(
