@@ -19,6 +19,10 @@ pub enum ModelError {
     Png { path: PathBuf, message: String },
     #[error("invalid input: {0}")]
     Input(String),
+    #[error("training data: {0}")]
+    Data(String),
+    #[error("training run {path}: {message}")]
+    Run { path: PathBuf, message: String },
     #[error("libtorch: {0}")]
     Torch(#[from] tch::TchError),
 }

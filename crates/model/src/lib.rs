@@ -1,8 +1,11 @@
 //! The PRIBOOT network on libtorch (tch 0.24 / torch 2.11): config, EfficientNet-B0 and
 //! -Lite0 backbones that load torchvision / PyPI ImageNet weights, checkpoints
-//! (safetensors + JSON config), ImageNet preprocessing, training step, waypoint drawing.
+//! (safetensors + JSON config), ImageNet preprocessing, training (one step, and whole runs
+//! with resume: `run`), waypoint drawing.
 //! This is the only crate in the workspace that links libtorch.
+pub mod adam;
 pub mod backbone;
+pub mod batch;
 pub mod config;
 pub mod cuda;
 pub mod draw;
@@ -10,15 +13,19 @@ pub mod error;
 pub mod measurements;
 pub mod model;
 pub mod net;
+pub mod plot;
 pub mod preprocess;
+pub mod run;
 pub mod train;
 pub mod weights;
 
+pub use batch::{BatchSource, HostBatch, VecSource};
 pub use config::{BackboneKind, ModelConfig};
 pub use error::{ModelError, Result};
 pub use measurements::{Measurements, RoadCommand};
 pub use model::Model;
 pub use net::{parse_device, Prediction, PribootNet};
+pub use run::{train_run, RunOptions, RunState, TrainRunConfig, TrainSummary};
 pub use train::{Batch, TrainConfig, Trainer};
 
 /// Re-exported so callers use the exact tch this crate was built with.

@@ -75,3 +75,48 @@ impl Trainer {
         self.opt.set_lr(lr);
     }
 }
+
+/// Per-waypoint weights `linspace(start, end, n)` (the authors' unused `weighted_mae`).
+pub fn waypoint_weights(n: i64, start: f64, end: f64) -> Vec<f32> {
+    (0..n)
+        .map(|i| {
+            if n == 1 {
+                start as f32
+            } else {
+                (start + (end - start) * i as f64 / (n - 1) as f64) as f32
+            }
+        })
+        .collect()
+}
+
+/// The three loss terms of one batch (scalar tensors).
+#[derive(Debug)]
+pub struct LossTerms {
+    /// `waypoints + speed_weight · speed`.
+    pub total: Tensor,
+    /// Temporally weighted L1: mean over all elements of w_k·|pred − gt|.
+    pub waypoints: Tensor,
+    /// Mean |pred − gt| of the speed head.
+    pub speed: Tensor,
+}
+
+/// The training objective: temporally weighted L1 on the waypoints (weights
+/// `linspace(start, end, N)`, mean over all elements) plus `speed_weight` × L1 on speed.
+pub fn weighted_loss(
+    pred: &Prediction,
+    batch: &Batch,
+    weights: (f64, f64),
+    speed_weight: f64,
+) -> LossTerms {
+    let n = pred.waypoints.size()[1];
+    let w = Tensor::from_slice(&waypoint_weights(n, weights.0, weights.1))
+        .to_device(pred.waypoints.device())
+        .view([1, n, 1]);
+    let wp = ((&pred.waypoints - &batch.waypoints).abs() * w).mean(tch::Kind::Float);
+    let sp = pred.speed.l1_loss(&batch.speed, Reduction::Mean);
+    LossTerms {
+        total: &wp + &sp * speed_weight,
+        waypoints: wp,
+        speed: sp,
+    }
+}
