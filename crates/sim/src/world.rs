@@ -912,19 +912,19 @@ impl World {
     /// Mean speed of the background vehicles now (m/s), `None` without any: what the
     /// minimum-speed criterion compares the ego with.
     pub fn background_mean_speed(&self) -> Option<f64> {
-        let n = self.background_count();
-        if n == 0 {
-            return None;
-        }
-        Some(self.background_speeds().sum::<f64>() / n as f64)
+        let (n, sum) = self
+            .background_speeds()
+            .fold((0usize, 0.0), |(n, s), v| (n + 1, s + v));
+        (n > 0).then(|| sum / n as f64)
     }
 
     /// Speeds (m/s) of the background vehicles (role "background" in the Leaderboard: not
-    /// the ones a scenario drives).
+    /// the ones a scenario spawned; background vehicles a scenario took over, such as the
+    /// ones HardBreakRoute stops, keep that role).
     pub fn background_speeds(&self) -> impl Iterator<Item = f64> + '_ {
         self.vehicles
             .iter()
-            .filter(|v| v.script.is_none())
+            .filter(|v| v.script.as_ref().is_none_or(|s| s.taken_over))
             .map(|v| v.speed_mps)
     }
 

@@ -261,6 +261,12 @@ fn hard_break_on(route_id: &str) {
             let since = t - t0;
             if (8.0..9.5).contains(&since) {
                 stopped_by_8s |= v.speed_mps < 0.05;
+                // Still a background vehicle for the minimum-speed criterion.
+                let bg: Vec<f64> = d.world.background_speeds().collect();
+                assert!(
+                    bg.len() == 1 && bg[0] < 0.5,
+                    "{route_id}: background speeds {bg:?}"
+                );
             }
             if since > 10.5 && v.speed_mps > 2.0 {
                 resumed = true;
