@@ -7,7 +7,9 @@ mod harness;
 use harness::*;
 use priboot_routes::{Param, ParamValue, RoutePoint, ScenarioConfig};
 use priboot_sim::blueprints::VEHICLES;
-use priboot_sim::scenario::junctions::geometry::{path_of, route_junction, RouteJunction};
+use priboot_sim::scenario::junctions::geometry::{
+    end_pose, line_intersection, path_of, route_junction, RouteJunction,
+};
 use priboot_sim::scenario::support::nearest_route_index;
 use priboot_sim::signals::TrafficLightState::{self, Green, Red};
 use priboot_sim::World;
@@ -129,7 +131,8 @@ struct Crossing {
     entered_junction_s: Option<f64>,
     speed_in_junction: f64,
     approach_light_state: Option<TrafficLightState>,
-    start_ego_to_conflict: Option<f64>,
+    /// When the adversary set off: the ego's (distance, speed) to the conflict point.
+    start_ego_to_conflict: Option<(f64, f64)>,
     removed: bool,
 }
 
@@ -148,6 +151,7 @@ fn watch_adversary(
         start_ego_to_conflict: None,
         removed: false,
     };
+    let trigger = cfg.trigger.location;
     let mut approach: Option<u32> = None;
     let mut seen = false;
     let mut lights = watch_lights;
@@ -164,8 +168,17 @@ fn watch_adversary(
                     approach = Some(path);
                 }
                 if v > 1.0 && c.start_ego_to_conflict.is_none() {
+                    // The conflict point: where the ego's and the adversary's entry lines
+                    // cross (recomputed here from the lane graph).
+                    let g = t.world.graph();
+                    let a = end_pose(g, approach.expect("on its approach"));
+                    let j = route_junction(route, nearest_route_index(route, &trigger)).unwrap();
+                    let ein = route[j.entry].waypoint.transform;
+                    let el = [ein.location.x, ein.location.y, 0.0];
+                    let p = line_intersection(el, ein.rotation.yaw, [a[0], a[1], 0.0], a[3])
+                        .expect("crossing lines");
                     let e = t.world.ego();
-                    c.start_ego_to_conflict = Some(e.speed_mps.max(0.1));
+                    c.start_ego_to_conflict = Some(((e.x - p[0]).hypot(e.y - p[1]), e.speed_mps));
                 }
                 if p.is_junction() && c.entered_junction_s.is_none() {
                     c.entered_junction_s = Some(t.world.time_s());
@@ -180,6 +193,17 @@ fn watch_adversary(
         }
     });
     (c, manager)
+}
+
+/// The adversary set off when the ego was 2.2 s or 12 m from the conflict point (within the
+/// tick it took to see it), and not much earlier.
+fn assert_synchronised(c: &Crossing) {
+    let (d, v) = c.start_ego_to_conflict.expect("the adversary set off");
+    let reach = 12.0_f64.max(2.2 * v);
+    assert!(
+        d < reach + 0.1 && d > reach - 1.5,
+        "ego {d:.1} m from the conflict point at {v:.1} m/s"
+    );
 }
 
 #[test]
@@ -206,6 +230,7 @@ fn opposite_vehicle_running_red_light_real_instance_ev_crosses_at_60_kmh() {
         c.speed_in_junction
     );
     assert!(c.removed, "the EV was removed after its crossing");
+    assert_synchronised(&c);
     assert!(manager.outcomes()[0].ended_s.is_some());
 }
 
@@ -226,6 +251,7 @@ fn opposite_vehicle_running_red_light_ev_enters_on_red_while_the_ego_light_is_fr
         "the EV entered the junction"
     );
     assert_eq!(c.approach_light_state, Some(Red), "the EV ran a red light");
+    assert_synchronised(&c);
     assert!((c.speed_in_junction - 60.0 / 3.6).abs() < 0.5);
     assert!(lights.len() > 20);
     for (t, s) in &lights {
@@ -249,6 +275,7 @@ fn opposite_vehicle_taking_priority_a_car_crosses_the_unsignalised_junction() {
         c.type_id
     );
     assert!(c.entered_junction_s.is_some() && c.removed);
+    assert_synchronised(&c);
     assert!((c.speed_in_junction - 60.0 / 3.6).abs() < 0.5);
 }
 
