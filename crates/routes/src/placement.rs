@@ -46,7 +46,8 @@ enum Setting {
     SameDirectionLane { clear_m: u32 },
     /// As `Straight`, plus the opposite direction's lane on the left.
     OppositeLane { clear_m: u32 },
-    /// A junction 15–35 m ahead that the route crosses with this kind of manoeuvre.
+    /// A junction within 150 m that the route crosses with this kind of manoeuvre (the
+    /// trigger is put 25 m before it).
     Junction { turn: Turn, lights: Lights },
     /// A curve of at least 30° within 100 m, with an opposite lane.
     CurveWithOppositeLane,
@@ -368,8 +369,14 @@ fn fits(
             (turn.abs() >= 30.0).then_some(i)
         }
         Setting::Junction { turn, lights: want } => {
+            // The next junction within 150 m; the trigger goes 25 m before its entry (inside
+            // the 15-35 m window), so junction scenarios are not left to chance.
             let j = a.junction_index?;
-            if !(15.0..=35.0).contains(&a.to_junction_m) {
+            if a.to_junction_m > 150.0 {
+                return None;
+            }
+            let t = cum[..j].partition_point(|&c| c < cum[j] - 25.0).max(i);
+            if !(15.0..=35.0).contains(&(cum[j] - cum[t])) || pts[t].waypoint.is_junction {
                 return None;
             }
             // The manoeuvre: the road option of the points inside the junction.
@@ -404,7 +411,7 @@ fn fits(
                 Lights::Either => true,
             };
             let _ = map;
-            lights_ok.then_some(i)
+            lights_ok.then_some(t)
         }
     }
 }
