@@ -796,7 +796,11 @@ impl Agent for Yielder {
 /// Per tick: ego (x, y, yaw, speed) and the EV's (x, y, speed) when there is one.
 type YieldTrace = Vec<([f64; 4], Option<[f64; 3]>)>;
 
-fn yield_run(agent: &mut dyn Agent, distance: i64) -> (priboot_sim::RouteRun, YieldTrace) {
+fn yield_run(
+    agent: &mut dyn Agent,
+    distance: i64,
+    world: WorldConfig,
+) -> (priboot_sim::RouteRun, YieldTrace) {
     let (ctx, outer) = town04_highway();
     let lane3 = ctx
         .map
@@ -816,7 +820,7 @@ fn yield_run(agent: &mut dyn Agent, distance: i64) -> (priboot_sim::RouteRun, Yi
     let end = along(&ctx, &after, 60.0);
     let route = plan(&ctx, &[lane3.location(), end.location()]);
     let run_cfg = RunConfig {
-        world: empty_world(9),
+        world,
         ..RunConfig::default()
     };
     let mut trace = Vec::new();
@@ -859,7 +863,7 @@ fn ev_ahead(ego: &[f64; 4], ev: &[f64; 3]) -> f64 {
 
 #[test]
 fn yield_to_emergency_vehicle_autopilot_stays_in_front_and_is_scored() {
-    let (run, trace) = yield_run(&mut Autopilot::new(), 90);
+    let (run, trace) = yield_run(&mut Autopilot::new(), 90, empty_world(9));
     let first = trace
         .iter()
         .position(|(_, ev)| ev.is_some())
@@ -903,7 +907,7 @@ fn yield_to_emergency_vehicle_autopilot_stays_in_front_and_is_scored() {
 
 #[test]
 fn yield_to_emergency_vehicle_a_driver_that_gives_way_is_not_scored() {
-    let (run, trace) = yield_run(&mut Yielder { offset_m: 0.0 }, 90);
+    let (run, trace) = yield_run(&mut Yielder { offset_m: 0.0 }, 90, empty_world(9));
     let passed = trace
         .iter()
         .any(|(e, ev)| ev.is_some_and(|v| ev_ahead(e, &v) > 5.0));
@@ -970,4 +974,36 @@ fn the_family_claims_its_types_with_parameters_and_blocking_as_lb20() {
         vec![("distance", ParamValue::Integer(-5))],
     ));
     assert!(e.unwrap().is_err());
+}
+
+#[test]
+fn yield_to_emergency_vehicle_with_traffic_the_ev_lane_is_cleared_and_the_autopilot_scored() {
+    let world = WorldConfig {
+        seed: 21,
+        vehicles: 30,
+        walkers: 0,
+        props: 0,
+        ..WorldConfig::default()
+    };
+    let (run, trace) = yield_run(&mut Autopilot::new(), 140, world);
+    let first = trace
+        .iter()
+        .position(|(_, ev)| ev.is_some())
+        .expect("the EV appears");
+    let (ego, ev) = (trace[first].0, trace[first].1.unwrap());
+    let behind = -ev_ahead(&ego, &ev);
+    assert!(
+        (130.0..150.0).contains(&behind),
+        "default-like distance: {behind}"
+    );
+    if std::env::var_os("CUTINS_DEBUG").is_some() {
+        eprintln!("{:?}\n{:#?}", run.scenarios, run.record.infractions);
+    }
+    assert_eq!(
+        run.record
+            .infractions
+            .yield_emergency_vehicle_infractions
+            .len(),
+        1
+    );
 }

@@ -310,3 +310,51 @@ pub fn walk_back(
     }
     Some((p, dd, chain))
 }
+
+/// Removes the background vehicles on `paths` whose centre lies between `from_m` and `to_m`
+/// metres ahead of the ego (along its heading): the BackgroundActivity's
+/// `LeaveSpaceInFront` / `RemoveRoadLane` for the stretch a scenario needs free. They
+/// respawn elsewhere, as the Leaderboard's traffic does.
+pub fn clear_background_on(world: &mut World, paths: &[u32], from_m: f64, to_m: f64) {
+    let e = *world.ego();
+    let pose = [e.x, e.y, e.z, e.yaw_deg];
+    let doomed: Vec<u64> = world
+        .vehicles()
+        .iter()
+        .filter(|v| v.script.is_none() && paths.contains(&v.path))
+        .filter(|v| (from_m..=to_m).contains(&longitudinal_of(pose, v.pose[0], v.pose[1])))
+        .map(|v| v.id)
+        .collect();
+    for id in doomed {
+        world.remove_actor(id);
+    }
+}
+
+/// The lane paths within `distance` metres of road ahead of and behind `wp` on its lane.
+pub fn lane_paths_around(graph: &LaneGraph, wp: &Waypoint, distance: f64) -> Vec<u32> {
+    let Some((path, d)) = lane_at(graph, wp) else {
+        return Vec::new();
+    };
+    let mut out = vec![path];
+    if let Some((_, _, chain)) = walk_back(graph, path, d, distance) {
+        out.extend(chain);
+    }
+    let mut cur = LaneCursor {
+        path,
+        d,
+        seg: 0,
+        prefer: Vec::new(),
+    };
+    let mut left = distance;
+    while left > 0.0 {
+        let step = (graph.path(cur.path).length - cur.d).max(0.1) + 0.01;
+        if !cur.advance(graph, step) {
+            break;
+        }
+        left -= step;
+        out.push(cur.path);
+    }
+    out.sort_unstable();
+    out.dedup();
+    out
+}

@@ -4,7 +4,8 @@
 //! the parking spot into the ego lane at 13 m/s; both are removed once it drove 30 m.
 
 use super::common::{
-    extent_of, parked_pose, pick_car, route_paths, side_lane, CutInCar, LaneCursor,
+    clear_background_on, extent_of, parked_pose, pick_car, route_paths, side_lane, CutInCar,
+    LaneCursor,
 };
 use crate::scenario::support::{ahead, ego_within, param_side, trigger_waypoint, Side};
 use crate::scenario::{Scenario, ScenarioCtx, ScenarioError, Status};
@@ -29,6 +30,7 @@ pub struct ParkingCutIn {
     parked: Option<u64>,
     adversary: Option<CutInCar>,
     started: bool,
+    cleared: bool,
 }
 
 pub fn build(cfg: &ScenarioConfig) -> Result<Box<dyn Scenario>, ScenarioError> {
@@ -39,6 +41,7 @@ pub fn build(cfg: &ScenarioConfig) -> Result<Box<dyn Scenario>, ScenarioError> {
         parked: None,
         adversary: None,
         started: false,
+        cleared: false,
     }))
 }
 
@@ -83,6 +86,12 @@ impl Scenario for ParkingCutIn {
         let (Some(collision), Some(parked)) = (self.collision, self.parked) else {
             return Status::Done;
         };
+        if !self.cleared {
+            // LeaveSpaceInFront(cut_in_distance + 10) at the start of the behaviour.
+            self.cleared = true;
+            let ego_lane = route_paths(ctx.world.graph(), ctx.route, ctx.route_index);
+            clear_background_on(ctx.world, &ego_lane, 0.0, CUT_IN_DISTANCE_M + 10.0);
+        }
         if !self.started {
             let l = collision.location();
             if !ego_within(ctx, l.x, l.y, REACTION_TIME_S, MIN_TRIGGER_DIST_M) {

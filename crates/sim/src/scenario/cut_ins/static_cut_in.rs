@@ -5,7 +5,10 @@
 //! change_time) and drives on at 60 km/h for 70 m (its `BasicAgent` plan).
 //! The queue appears at the trigger (scenario_runner keeps it under the map until then).
 
-use super::common::{extent_of, pick_car, route_paths, side_lane, CutInCar, LaneCursor};
+use super::common::{
+    clear_background_on, extent_of, lane_paths_around, pick_car, route_paths, side_lane, CutInCar,
+    LaneCursor,
+};
 use crate::scenario::support::{ahead, ego_within, param_f64, param_side, trigger_waypoint, Side};
 use crate::scenario::{Scenario, ScenarioCtx, ScenarioError, Status};
 use priboot_map::Waypoint;
@@ -31,6 +34,8 @@ pub struct StaticCutIn {
     collision: Option<Waypoint>,
     /// (type id, pose) of the queue; the adversary is `queue[BACK_VEHICLES]`.
     queue: Vec<(&'static str, [f64; 4])>,
+    /// The side-lane waypoints of the queue.
+    side_wps: Vec<Waypoint>,
     ids: Vec<u64>,
     adversary: Option<CutInCar>,
     cut_in_started_s: Option<f64>,
@@ -43,6 +48,7 @@ pub fn build(cfg: &ScenarioConfig) -> Result<Box<dyn Scenario>, ScenarioError> {
         side: param_side(cfg, Side::Right)?,
         collision: None,
         queue: Vec::new(),
+        side_wps: Vec::new(),
         ids: Vec::new(),
         adversary: None,
         cut_in_started_s: None,
@@ -72,6 +78,7 @@ impl Scenario for StaticCutIn {
             if i == BACK_VEHICLES {
                 self.collision = Some(at);
             }
+            self.side_wps.push(side);
             let t = side.transform;
             let car = pick_car(ctx.rng);
             self.queue.push((
@@ -94,6 +101,17 @@ impl Scenario for StaticCutIn {
     fn tick(&mut self, ctx: &mut ScenarioCtx<'_>) -> Status {
         if !self.placed {
             self.placed = true;
+            let g = ctx.world.graph();
+            let total =
+                self.distance_m + VEHICLE_GAP_M * (BACK_VEHICLES + FRONT_VEHICLES + 1) as f64;
+            let ego_lane = route_paths(g, ctx.route, ctx.route_index);
+            let side: Vec<u32> = self
+                .side_wps
+                .iter()
+                .flat_map(|w| lane_paths_around(g, w, 2.0 * VEHICLE_GAP_M))
+                .collect();
+            clear_background_on(ctx.world, &ego_lane, 0.0, total);
+            clear_background_on(ctx.world, &side, -60.0, total + 30.0);
             for &(car, pose) in &self.queue {
                 ctx.world.clear_background_near(pose[0], pose[1], 6.0);
                 let id = ctx

@@ -9,7 +9,7 @@
 //! so an ego that stays in its lane ends the scenario in front of it: the criteria's
 //! YieldToEmergencyVehicleTest (fed by the hooks sent here) then scores the infraction.
 
-use super::common::route_paths;
+use super::common::{clear_background_on, route_paths};
 use crate::lanes::LaneGraph;
 use crate::scenario::support::param_f64;
 use crate::scenario::{Scenario, ScenarioCtx, ScenarioError, Status};
@@ -24,6 +24,8 @@ pub const EV_TYPES: [&str; 3] = [
     "vehicle.ford.ambulance",
     "vehicle.dodge.charger_police_2020",
 ];
+/// Background traffic is removed from the EV's lanes up to this far ahead of the ego, metres.
+const REMOVE_AHEAD_M: f64 = 150.0;
 /// How much faster than the ego the EV drives, m/s (25 km/h).
 pub const SPEED_INCREMENT_MPS: f64 = 25.0 / 3.6;
 /// The yield window opens when the EV is this close, metres.
@@ -129,6 +131,8 @@ impl Scenario for YieldToEmergencyVehicle {
                 fixed_plan: true,
                 ..VehicleScript::new(ctx.id)
             };
+            let mut lane = plan.clone();
+            lane.push(path);
             let Some(id) = ctx
                 .world
                 .spawn_scenario_vehicle(kind, path, d, target, plan, script)
@@ -138,6 +142,9 @@ impl Scenario for YieldToEmergencyVehicle {
             self.ev = Some(id);
             ctx.hooks
                 .push(ScenarioHook::YieldTestStart { scenario: ctx.id });
+            // RemoveRoadLane(reference): the lanes the EV drives are emptied of traffic
+            // from the EV to REMOVE_AHEAD_M ahead of the ego.
+            clear_background_on(ctx.world, &lane, -(self.distance_m + 10.0), REMOVE_AHEAD_M);
         }
         let id = self.ev.unwrap_or_default();
         let Some(v) = ctx.world.vehicle(id) else {
