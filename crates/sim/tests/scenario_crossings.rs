@@ -16,12 +16,47 @@ type Tracks = std::collections::BTreeMap<u64, Vec<(f64, [f64; 4], f64, bool)>>;
 /// Other scenario actors: (type id, pose when first seen).
 type Props = Vec<(String, [f64; 4])>;
 
-fn track(route_id: &str, kind: &str) -> (Vec<RoutePoint>, Tracks, Props) {
+/// The ego every tick: (time, x, y, speed).
+type Egos = Vec<(f64, f64, f64, f64)>;
+
+struct Run {
+    route: Vec<RoutePoint>,
+    walkers: Tracks,
+    others: Props,
+    egos: Egos,
+}
+
+/// The ego's (distance to `p`, speed) when walker track `w` first moved.
+fn ego_when_moving(egos: &Egos, w: &[(f64, [f64; 4], f64, bool)], p: [f64; 2]) -> (f64, f64) {
+    let t0 = w.iter().find(|x| x.2 > 0.0).expect("the walker moved").0;
+    let e = egos.iter().find(|e| e.0 >= t0 - 1e-9).unwrap();
+    ((e.1 - p[0]).hypot(e.2 - p[1]), e.3)
+}
+
+/// Set off when the ego was `reaction_s` or `dist_m` from the collision point (within the
+/// tick it took to see it), not much earlier.
+fn assert_synchronised((d, v): (f64, f64), reaction_s: f64, dist_m: f64) {
+    assert_synchronised_within((d, v), reaction_s, dist_m, 0.1);
+}
+
+/// The same with `slack` metres of uncertainty in the collision point.
+fn assert_synchronised_within((d, v): (f64, f64), reaction_s: f64, dist_m: f64, slack: f64) {
+    let reach = dist_m.max(reaction_s * v);
+    assert!(
+        d < reach + slack && d > reach - 1.5 - slack,
+        "ego {d:.1} m from the collision point at {v:.1} m/s (expected ~{reach:.1})"
+    );
+}
+
+fn track_run(route_id: &str, kind: &str) -> Run {
     let (ctx, route, sc) = b2d_route(route_id);
     let cfg = only(&sc, kind);
     let mut walkers = Tracks::new();
     let mut others: Props = Vec::new();
+    let mut egos = Egos::new();
     let manager = run(&ctx, &route, &[cfg], CAREFUL, 90.0, |t| {
+        let e = t.world.ego();
+        egos.push((t.world.time_s(), e.x, e.y, e.speed_mps));
         for a in t.world.scripted() {
             if a.type_id.starts_with("walker.") {
                 walkers.entry(a.id).or_default().push((
@@ -37,7 +72,24 @@ fn track(route_id: &str, kind: &str) -> (Vec<RoutePoint>, Tracks, Props) {
     });
     let o = &manager.outcomes()[0];
     assert!(o.ended_s.is_some(), "{route_id}: {o:?}");
-    (route, walkers, others)
+    Run {
+        route,
+        walkers,
+        others,
+        egos,
+    }
+}
+
+/// The driving-lane point `distance` ahead of a scenario's trigger (its collision point).
+fn lane_point_ahead(route_id: &str, kind: &str, distance: f64) -> [f64; 2] {
+    let (ctx, _, sc) = b2d_route(route_id);
+    let cfg = only(&sc, kind);
+    let wp = ctx
+        .map
+        .get_waypoint(cfg.trigger.location, true, priboot_map::LaneType::DRIVING)
+        .unwrap();
+    let l = ctx.map.next(&wp, distance)[0].location();
+    [l.x, l.y]
 }
 
 /// Lateral offsets (m, + right) of a walker's positions from the route lane beside its start.
@@ -70,11 +122,19 @@ fn assert_crosses_from_the_right(
 
 #[test]
 fn dynamic_object_crossing_walker_steps_out_from_behind_the_prop() {
-    for (id, prop) in [
-        ("24211", "static.prop.container"),
-        ("24224", "static.prop.advertisement"),
+    // (route, blocker, distance, reaction time: 2.1 s + 0.1 s per 5 degrees of angle)
+    for (id, prop, dist, reaction) in [
+        ("24211", "static.prop.container", 44.0, 2.2),
+        ("24224", "static.prop.advertisement", 40.0, 2.1),
     ] {
-        let (route, walkers, others) = track(id, "DynamicObjectCrossing");
+        let r = track_run(id, "DynamicObjectCrossing");
+        let (route, walkers, others) = (&r.route, &r.walkers, &r.others);
+        let c = lane_point_ahead(id, "DynamicObjectCrossing", dist);
+        assert_synchronised(
+            ego_when_moving(&r.egos, walkers.values().next().unwrap(), c),
+            reaction,
+            6.0,
+        );
         assert_eq!(walkers.len(), 1, "{id}");
         let (_, blocker) = others
             .iter()
@@ -85,13 +145,14 @@ fn dynamic_object_crossing_walker_steps_out_from_behind_the_prop() {
         let p = w[0].1;
         let gap = (p[0] - blocker[0]).hypot(p[1] - blocker[1]);
         assert!(gap < 3.0, "{id}: walker {gap:.1} m from the blocker");
-        assert_crosses_from_the_right(&route, w, 2.0);
+        assert_crosses_from_the_right(route, w, 2.0);
     }
 }
 
 #[test]
 fn parking_crossing_pedestrian_crosses_from_between_parked_cars() {
-    let (route, walkers, others) = track("24294", "ParkingCrossingPedestrian");
+    let r = track_run("24294", "ParkingCrossingPedestrian");
+    let (route, walkers, others) = (&r.route, &r.walkers, &r.others);
     let (ty, car) = others
         .iter()
         .find(|(t, _)| t.starts_with("vehicle."))
@@ -105,7 +166,13 @@ fn parking_crossing_pedestrian_crosses_from_between_parked_cars() {
         "{ty} parked one lane to the right: {lat:.2}"
     );
     let w = walkers.values().next().expect("walker");
-    assert_crosses_from_the_right(&route, w, 2.0);
+    assert_crosses_from_the_right(route, w, 2.0);
+    // Collision point: the lane point level with the walker (nearest route point, ~1 m
+    // spacing); reaction 2.15 s + 0.1 s per 5 degrees of the 12 degree angle.
+    let p0 = w[0].1;
+    let k = nearest_route_index(route, &priboot_map::Location::new(p0[0], p0[1], p0[2]));
+    let c = route[k].location();
+    assert_synchronised_within(ego_when_moving(&r.egos, w, [c.x, c.y]), 2.35, 6.0, 0.6);
     // 8 m walked.
     let (a, b) = (w[0].1, w.last().unwrap().1);
     assert!(((a[0] - b[0]).hypot(a[1] - b[1]) - 8.0).abs() < 0.15);
@@ -114,13 +181,42 @@ fn parking_crossing_pedestrian_crosses_from_between_parked_cars() {
 #[test]
 fn pedestrian_crossing_three_walkers_cross_at_the_junction() {
     for id in ["25863", "27529"] {
-        let (route, walkers, _) = track(id, "PedestrianCrossing");
+        let r = track_run(id, "PedestrianCrossing");
+        let (route, walkers) = (&r.route, &r.walkers);
+        // Collision point: the last lane point before the junction ahead of the trigger.
+        let (ctx, _, sc) = b2d_route(id);
+        let mut wp = ctx
+            .map
+            .get_waypoint(sc[0].trigger.location, true, priboot_map::LaneType::DRIVING)
+            .unwrap();
+        while let Some(n) = ctx.map.next(&wp, 1.0).into_iter().next() {
+            if n.is_junction {
+                break;
+            }
+            wp = n;
+        }
+        let c = [wp.location().x, wp.location().y];
+        let first = walkers
+            .values()
+            .min_by(|a, b| {
+                let ta = a.iter().find(|x| x.2 > 0.0).unwrap().0;
+                let tb = b.iter().find(|x| x.2 > 0.0).unwrap().0;
+                ta.total_cmp(&tb)
+            })
+            .unwrap();
+        // The walkers start after their idle time: the trigger is at most 1.5 s earlier.
+        let (d, v) = ego_when_moving(&r.egos, first, c);
+        let reach = 12.0_f64.max(3.5 * v);
+        assert!(
+            d < reach + 0.1 && d > reach - 1.5 * v - 1.5,
+            "{id}: ego {d:.1} m away"
+        );
         assert_eq!(walkers.len(), 3, "{id}");
         let mut starts = Vec::new();
         for w in walkers.values() {
             let v = w.iter().map(|x| x.2).fold(0.0, f64::max);
             assert!((1.3..2.0).contains(&v), "{id}: speed {v}");
-            let lat = laterals(&route, w);
+            let lat = laterals(route, w);
             assert!(lat[0] > 1.5, "{id}: starts right: {:.2}", lat[0]);
             assert!(lat.iter().any(|&l| l < -1.0), "{id}: crossed the road");
             starts.push(w.iter().find(|x| x.2 > 0.0).unwrap().0);
