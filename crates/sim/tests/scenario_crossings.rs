@@ -157,7 +157,7 @@ fn parking_crossing_pedestrian_crosses_from_between_parked_cars() {
         .iter()
         .find(|(t, _)| t.starts_with("vehicle."))
         .expect("parked car");
-    let k = nearest_route_index(&route, &priboot_map::Location::new(car[0], car[1], car[2]));
+    let k = nearest_route_index(route, &priboot_map::Location::new(car[0], car[1], car[2]));
     let t = route[k].waypoint.transform;
     let lat = lateral_of([t.location.x, t.location.y], t.rotation.yaw, car[0], car[1]);
     let width = route[k].waypoint.lane_width;
