@@ -319,10 +319,20 @@ type Track = Vec<(f64, [f64; 4], [f64; 2])>;
 
 /// The crossing actor's track, the exit lane line it crosses (point, yaw), and whether the
 /// ego hit it.
-fn watch_crosser(route_id: &str, kind: &str, class_prefix: &str) -> (Track, [f64; 2], f64, bool) {
+/// Also checks the actor set off when the ego was `reaction_s` or 6 m from the collision
+/// point `start_m` past the junction exit.
+fn watch_crosser(
+    route_id: &str,
+    kind: &str,
+    class_prefix: &str,
+    start_m: f64,
+    reaction_s: f64,
+) -> (Track, [f64; 2], f64, bool) {
     let (ctx, route, sc) = b2d_route(route_id);
     let cfg = retyped(&sc[0], kind);
     let j = junction_of(&route, &cfg);
+    let cl = ctx.map.next(&route[j.exit].waypoint, start_m)[0].location();
+    let mut at_start: Option<(f64, f64)> = None;
     // The exit road's lane line (position, heading) the actor crosses.
     let exit = route[j.exit + 3].waypoint.transform;
     let line = [exit.location.x, exit.location.y];
@@ -337,9 +347,19 @@ fn watch_crosser(route_id: &str, kind: &str, class_prefix: &str) -> (Track, [f64
         {
             track.push((t.world.time_s(), a.pose, a.velocity));
             hit |= a.hit;
+            if at_start.is_none() && a.velocity != [0.0, 0.0] {
+                let e = t.world.ego();
+                at_start = Some(((e.x - cl.x).hypot(e.y - cl.y), e.speed_mps));
+            }
         }
     });
     assert!(manager.outcomes()[0].triggered_s.is_some());
+    let (d, v) = at_start.expect("the actor set off");
+    let reach = 6.0_f64.max(reaction_s * v);
+    assert!(
+        d < reach + 0.1 && d > reach - 1.5,
+        "{kind}: ego {d:.1} m from the collision point at {v:.1} m/s"
+    );
     (track, line, exit.rotation.yaw, hit)
 }
 
@@ -349,6 +369,8 @@ fn vehicle_turning_route_cyclist_crosses_the_exit_road_from_the_right() {
         "27494",
         "VehicleTurningRoute",
         "vehicle.diamondback.century",
+        11.0,
+        1.8,
     );
     assert!(!track.is_empty(), "the cyclist appeared");
     let lat: Vec<f64> = track
@@ -376,6 +398,8 @@ fn vehicle_turning_route_pedestrian_after_a_right_turn_comes_from_the_far_side()
         "25968",
         "VehicleTurningRoutePedestrian",
         "walker.pedestrian.",
+        0.5,
+        2.2,
     );
     assert!(!track.is_empty(), "the walker appeared");
     let lat: Vec<f64> = track
