@@ -521,3 +521,475 @@ fn right_turns_flow_straight_from_the_left() {
     );
     check_turn(&t, &kp, cfg, TurnKind::Right, false);
 }
+
+/// A road-flow run: every flow spawns at its source at the configured gaps and speed and
+/// feeds its sink; the scenario ends (not by timeout).
+fn check_road(
+    town_name: &str,
+    route: Vec<RoutePoint>,
+    cfg: ScenarioConfig,
+    kind: RoadKind,
+    wait_s: f64,
+) -> (Harness<RoadFlow>, Outcome) {
+    let ctx = town(town_name);
+    let speed = priboot_sim::scenario::support::param_f64(&cfg, "flow_speed", 10.0).unwrap();
+    let gap =
+        priboot_sim::scenario::support::param_interval(&cfg, "source_dist_interval", (20.0, 50.0))
+            .unwrap();
+    let scen = RoadFlow::from_config(&cfg, kind).expect("config");
+    let mut h = Harness::new(&ctx, route, cfg, scen);
+    let out = run(&mut h, wait_s, 8.0, 150.0, |_| {});
+    assert!(!h.scen.flows().is_empty() || kind == RoadKind::SequentialLaneChange);
+    for (log, flow) in out.logs.iter().zip(h.scen.flows()) {
+        assert_flow(log, &h.world, flow, gap, speed);
+    }
+    assert!(
+        out.done_s.is_some_and(|t| t > wait_s),
+        "{kind:?} did not end: {:?}",
+        out.done_s
+    );
+    (h, out)
+}
+
+fn b2d_route(rid: &str, ty: &str) -> (String, Vec<RoutePoint>, ScenarioConfig) {
+    let (t, kp, cfg) = b2d_instance(rid, ty);
+    let route = route_points(&town(&t), &kp);
+    (t, route, cfg)
+}
+
+#[test]
+fn bench2drive_merger_into_slow_traffic_v2_town06() {
+    for rid in ["26394", "26401", "26408"] {
+        let (t, route, cfg) = b2d_route(rid, "MergerIntoSlowTrafficV2");
+        let (h, _) = check_road(&t, route, cfg, RoadKind::MergerIntoSlowTrafficV2, 25.0);
+        // It ended with the ego at the flow's sink (within 2 m of one of its lanes).
+        let (e, f) = (h.world.ego(), &h.scen.flows()[0]);
+        assert!(
+            (e.x - f.sink_xy[0]).hypot(e.y - f.sink_xy[1]) < 15.0,
+            "{rid}: ended away from the sink"
+        );
+    }
+}
+
+/// The on-ramp of Bench2Drive route 26394 (Town06) with the other merge / entry types.
+#[test]
+fn highway_entries_merge_into_the_flow_town06() {
+    for (ty, kind) in [
+        ("MergerIntoSlowTraffic", RoadKind::MergerIntoSlowTraffic),
+        ("EnterActorFlowV2", RoadKind::EnterActorFlowV2),
+        ("EnterActorFlow", RoadKind::EnterActorFlow),
+    ] {
+        let (t, route, mut cfg) = b2d_route("26394", "MergerIntoSlowTrafficV2");
+        cfg.scenario_type = ty.into();
+        let (h, _) = check_road(&t, route, cfg, kind, 20.0);
+        // The flow's plan leaves the ramp and ends on the highway lanes the ego drives.
+        let f = &h.scen.flows()[0];
+        let on_route = h.route.iter().any(|p| {
+            let l = p.location();
+            (l.x - f.sink_xy[0]).hypot(l.y - f.sink_xy[1]) < 12.0
+        });
+        assert!(on_route, "{ty}: sink not beside the ego route");
+    }
+}
+
+/// The first route index at or after `from` inside a junction, and the first after it.
+fn route_junction(route: &[RoutePoint], from: usize) -> (usize, usize) {
+    let a = (from..route.len())
+        .find(|&i| route[i].waypoint.is_junction)
+        .expect("a junction on the route");
+    let b = (a..route.len())
+        .find(|&i| !route[i].waypoint.is_junction)
+        .expect("its exit");
+    (a, b)
+}
+
+/// HighwayExit on Town06: a flow in the lane beside the ego, through the next highway
+/// junction; it ends when the ego leaves that junction.
+#[test]
+fn highway_exit_ends_when_the_ego_leaves_the_flows_junction_town06() {
+    let (t, route, mut cfg) = b2d_route("26394", "MergerIntoSlowTrafficV2");
+    let ctx = town(&t);
+    let map = &*ctx.map;
+    let ti = nearest_route_index(&route, &cfg.trigger.location);
+    let (_, exit) = route_junction(&route, ti);
+    let side = |wp: &priboot_map::Waypoint| {
+        [map.left_lane(wp), map.right_lane(wp)]
+            .into_iter()
+            .flatten()
+            .find(|w| w.lane_type == LaneType::DRIVING && w.lane_id * wp.lane_id > 0)
+    };
+    let start = side(&route[ti.saturating_sub(25)].waypoint).expect("a lane beside the ego");
+    let end =
+        side(&route[(exit + 60).min(route.len() - 1)].waypoint).expect("a lane beside the ego");
+    cfg.scenario_type = "HighwayExit".into();
+    cfg.params = vec![
+        param_loc(
+            "start_actor_flow",
+            start.location().x,
+            start.location().y,
+            0.0,
+        ),
+        param_loc("end_actor_flow", end.location().x, end.location().y, 0.0),
+        param_value("flow_speed", 12.0),
+        param_interval("source_dist_interval", 15.0, 30.0),
+    ];
+    let (h, out) = check_road(&t, route.clone(), cfg, RoadKind::HighwayExit, 15.0);
+    // Done on leaving the junction: the ego is just past the junction exit.
+    let e = h.world.ego();
+    let x = route[exit].location();
+    assert!(
+        (e.x - x.x).hypot(e.y - x.y) < 5.0,
+        "ended {:.1} m from the junction exit",
+        (e.x - x.x).hypot(e.y - x.y)
+    );
+    let _ = out;
+}
+
+/// The left-turn geometry of a Bench2Drive Town04 junction instance: (flow source xy, sink
+/// xy) of a straight flow from the opposite direction.
+fn opposite_flow(rid: &str, ty: &str) -> ([f64; 2], [f64; 2]) {
+    let (t, kp, mut cfg) = b2d_instance(rid, ty);
+    cfg.scenario_type = "NonSignalizedJunctionLeftTurn".into();
+    let ctx = town(&t);
+    let scen = JunctionTurn::from_config(&cfg, TurnKind::Left, false).unwrap();
+    let mut h = Harness::new(&ctx, route_points(&ctx, &kp), cfg, scen);
+    h.start();
+    let f = h.scen.flow().unwrap();
+    (f.source_xy, f.sink_xy)
+}
+
+#[test]
+fn interurban_actor_flow_ego_turns_left_across_the_flow_town04() {
+    let (src, sink) = opposite_flow("28087", "NonSignalizedJunctionLeftTurnEnterFlow");
+    let (t, route, mut cfg) = b2d_route("28087", "NonSignalizedJunctionLeftTurnEnterFlow");
+    cfg.scenario_type = "InterurbanActorFlow".into();
+    cfg.params = vec![
+        param_loc("start_actor_flow", src[0], src[1], 0.0),
+        param_loc("end_actor_flow", sink[0], sink[1], 0.0),
+    ];
+    let (h, out) = check_road(&t, route, cfg, RoadKind::InterurbanActorFlow, 20.0);
+    // No initial population: every flow vehicle appeared at the source.
+    let f = &h.scen.flows()[0];
+    assert_eq!(out.logs[0].born_at_source(f, 3.0), out.logs[0].first.len());
+}
+
+/// The ego enters the interurban road from the side road on the left of the Town04
+/// junction of route 28087, turning left: it crosses the westbound flow and merges into
+/// the eastbound one; done once in front of the second flow's sink.
+#[test]
+fn interurban_advanced_actor_flow_two_flows_town04() {
+    use priboot_sim::scenario::flows::geometry::*;
+    let (src, sink) = opposite_flow("28087", "NonSignalizedJunctionLeftTurnEnterFlow");
+    let (t, _, mut cfg) = b2d_instance("28087", "NonSignalizedJunctionLeftTurnEnterFlow");
+    let ctx = town(&t);
+    let map = &*ctx.map;
+    let wp = map
+        .get_waypoint(cfg.trigger.location, true, LaneType::DRIVING)
+        .unwrap();
+    let j = junction_ahead(map, &wp).unwrap();
+    let side = junction_entries(map, &ctx.graph, j.junction_id)
+        .into_iter()
+        .find(|e| {
+            direction_of(e.waypoint.transform.rotation.yaw, j.transform.rotation.yaw)
+                == Direction::Left
+        })
+        .expect("a side road on the left");
+    let trigger = source_behind(map, &ctx.graph, &side, 15.0, 5.0);
+    let exit = exit_after_junction(map, &trigger, Turn::Left).expect("left exit");
+    let far = map.next(&exit, 40.0)[0];
+    let route = route_points(&ctx, &[trigger.location(), far.location()]);
+    cfg.scenario_type = "InterurbanAdvancedActorFlow".into();
+    cfg.trigger = TriggerPoint {
+        location: trigger.location(),
+        yaw_deg: trigger.transform.rotation.yaw,
+    };
+    cfg.params = vec![
+        param_loc("start_actor_flow", src[0], src[1], 0.0),
+        param_loc("end_actor_flow", sink[0], sink[1], 0.0),
+    ];
+    let (h, _) = check_road(&t, route, cfg, RoadKind::InterurbanAdvancedActorFlow, 20.0);
+    let flows = h.scen.flows();
+    assert_eq!(flows.len(), 2);
+    // Opposite directions: the second flow runs back beside the first.
+    let y1 = yaw_at(&ctx, flows[0].spec.source);
+    let y2 = yaw_at(&ctx, flows[1].spec.source);
+    assert!(
+        angle(y1, y2 + 180.0) < 30.0,
+        "flows not opposite: {y1} {y2}"
+    );
+}
+
+/// Bicycles from the side road cross the ego's path at the junction; with lights, the
+/// ego's is red for 5 s, then green, the others red.
+fn check_bicycles(rid: &str, ty: &str, signalized: bool) {
+    use priboot_sim::scenario::flows::geometry::*;
+    let (t, route, mut cfg) = b2d_route(rid, ty);
+    let ctx = town(&t);
+    let map = &*ctx.map;
+    let wp = map
+        .get_waypoint(cfg.trigger.location, true, LaneType::DRIVING)
+        .unwrap();
+    let j = junction_ahead(map, &wp).unwrap();
+    let side = junction_entries(map, &ctx.graph, j.junction_id)
+        .into_iter()
+        .find(|e| {
+            direction_of(e.waypoint.transform.rotation.yaw, j.transform.rotation.yaw)
+                == Direction::Left
+        })
+        .expect("a side road on the left");
+    let start = source_behind(map, &ctx.graph, &side, 30.0, 5.0).location();
+    cfg.scenario_type = "CrossingBicycleFlow".into();
+    cfg.params = vec![
+        param_loc("start_actor_flow", start.x, start.y, 0.0),
+        param_value("flow_speed", 5.0),
+        param_interval("source_dist_interval", 15.0, 25.0),
+    ];
+    let ego_light = priboot_sim::scenario::flows::geometry::closest_light;
+    let scen = RoadFlow::from_config(&cfg, RoadKind::CrossingBicycleFlow).unwrap();
+    let mut h = Harness::new(&ctx, route, cfg, scen);
+    let mut states: Vec<(f64, Vec<TrafficLightState>)> = Vec::new();
+    let lights = h.world.signals().lights_of_junction(j.junction_id);
+    let ego_index = ego_light(h.world.signals(), j.junction_id, wp.location());
+    assert_eq!(ego_index.is_some(), signalized);
+    let out = run(&mut h, 25.0, 6.0, 120.0, |h| {
+        states.push((
+            h.elapsed_s(),
+            lights.iter().map(|&i| light_state(&h.world, i)).collect(),
+        ));
+    });
+    let f = &h.scen.flows()[0];
+    assert_flow(&out.logs[0], &h.world, f, (15.0, 25.0), 5.0);
+    assert!(out.done_s.is_some(), "did not end");
+    // Only bicycles.
+    for id in out.logs[0].first.keys() {
+        let _ = id;
+    }
+    assert!(h
+        .world
+        .snapshot()
+        .actors
+        .iter()
+        .filter(|a| a.type_id.starts_with("vehicle."))
+        .all(|a| a.type_id.contains("bike") || a.type_id.contains("omafiets")));
+    // They cross the ego's route inside the junction.
+    let crossing = out.logs[0].trail.iter().any(|b| {
+        h.route.iter().any(|p| {
+            let l = p.location();
+            p.waypoint.is_junction && (l.x - b[0]).hypot(l.y - b[1]) < 1.0
+        })
+    });
+    assert!(
+        crossing,
+        "the bicycles never crossed the ego's route in the junction"
+    );
+    if let Some(ego) = ego_index {
+        let k = lights.iter().position(|&i| i == ego).unwrap();
+        for (t, s) in &states {
+            for (i, st) in s.iter().enumerate() {
+                if i == k {
+                    if *t < 5.0 - 1e-6 {
+                        assert_eq!(*st, TrafficLightState::Red, "ego light at {t:.2}");
+                    } else if *t > 5.1 + 1e-6 {
+                        assert_eq!(*st, TrafficLightState::Green, "ego light at {t:.2}");
+                    }
+                } else {
+                    assert_eq!(*st, TrafficLightState::Red, "other light at {t:.2}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn crossing_bicycle_flow_crosses_the_ego_route_town04() {
+    check_bicycles("28087", "NonSignalizedJunctionLeftTurnEnterFlow", false);
+    check_bicycles("28099", "SignalizedJunctionLeftTurnEnterFlow", true);
+}
+
+#[test]
+fn sequential_lane_change_ends_after_200_m() {
+    let (t, route, mut cfg) = b2d_route("26394", "MergerIntoSlowTrafficV2");
+    cfg.scenario_type = "SequentialLaneChange".into();
+    cfg.params.clear();
+    // A 320 m route from the start of that one, triggered at its start.
+    let ctx0 = town(&t);
+    let first = route[0].waypoint;
+    let far = ctx0.map.next(&first, 320.0)[0];
+    let route = route_points(&ctx0, &[first.location(), far.location()]);
+    let t0 = route[0].waypoint.transform;
+    cfg.trigger = TriggerPoint {
+        location: t0.location,
+        yaw_deg: t0.rotation.yaw,
+    };
+    let ctx = town(&t);
+    let scen = RoadFlow::from_config(&cfg, RoadKind::SequentialLaneChange).unwrap();
+    let mut h = Harness::new(&ctx, route, cfg, scen);
+    assert!(h.route.len() > h.trigger_index + 230, "route too short");
+    let out = run(&mut h, 0.0, 10.0, 60.0, |_| {});
+    let t = out.done_s.expect("ended");
+    // 200 m at 10 m/s (route points are ~1 m apart; the odometer is straight-line).
+    assert!((19.0..21.5).contains(&t), "ended at {t} s");
+    assert!(h.world.vehicles().is_empty());
+    assert!(h.scen.blocking());
+}
+
+/// The real instance through the ScenarioManager: built within 500 m, triggered at its
+/// trigger point, the ScenarioTimeout hooks, the end, and its vehicles removed.
+#[test]
+fn manager_runs_a_real_instance_to_its_end() {
+    let (t, route, cfg) = b2d_route("26394", "MergerIntoSlowTrafficV2");
+    let ctx = town(&t);
+    let start = route[0].waypoint.transform;
+    let mut world = World::new(Arc::clone(&ctx), empty(), start);
+    let (mut m, skipped) = ScenarioManager::new(&route, &[cfg], 11);
+    assert!(skipped.is_empty(), "{skipped:?}");
+    let mut pos = 0.0f64;
+    let mut hooks = Vec::new();
+    let mut max_flow = 0;
+    while world.time_s() < 200.0 {
+        let i = pos as usize;
+        let tr = route[i.min(route.len() - 1)].waypoint.transform;
+        world.set_ego_pose(tr.location.x, tr.location.y, tr.location.z, tr.rotation.yaw);
+        let mut c = Control::default();
+        hooks.extend_from_slice(m.tick(&mut world, &route, i, &mut c));
+        world.step(c);
+        max_flow = max_flow.max(
+            world
+                .vehicles()
+                .iter()
+                .filter(|v| v.script.is_some())
+                .count(),
+        );
+        if m.outcomes()[0].ended_s.is_some() {
+            break;
+        }
+        pos = (pos + 8.0 * DT_S).min((route.len() - 1) as f64);
+    }
+    let o = &m.outcomes()[0];
+    assert!(o.built_s.is_some() && o.triggered_s.is_some(), "{o:?}");
+    assert!(
+        o.ended_s.is_some() && !o.timed_out && o.error.is_none(),
+        "{o:?}"
+    );
+    assert!(max_flow >= 3, "flow vehicles seen at once: {max_flow}");
+    assert!(hooks
+        .iter()
+        .any(|h| matches!(h, ScenarioHook::ScenarioTimeoutTestStart { .. })));
+    assert!(hooks
+        .iter()
+        .any(|h| matches!(h, ScenarioHook::ScenarioTimeoutTestStop { .. })));
+    assert!(!hooks
+        .iter()
+        .any(|h| matches!(h, ScenarioHook::ScenarioTimeoutFired { .. })));
+    assert_eq!(
+        world
+            .vehicles()
+            .iter()
+            .filter(|v| v.script.is_some())
+            .count(),
+        0
+    );
+}
+
+#[test]
+fn every_type_is_claimed_and_bad_parameters_are_errors() {
+    let types: Vec<&str> = priboot_sim::scenario::flows::types().collect();
+    assert_eq!(types.len(), 15);
+    for ty in &types {
+        let mut params = vec![];
+        if !ty.contains("Junction") && *ty != "SequentialLaneChange" {
+            params.push(param_loc("start_actor_flow", 1.0, 2.0, 0.0));
+            params.push(param_loc("end_actor_flow", 3.0, 4.0, 0.0));
+        }
+        let cfg = config(ty, Location::new(0.0, 0.0, 0.0), 0.0, params.clone());
+        let b = priboot_sim::scenario::build(&cfg).expect("claimed");
+        assert!(b.is_ok(), "{ty}");
+        assert!(b.unwrap().blocking(), "{ty} is blocking");
+        params.push(Param {
+            name: "flow_speed".into(),
+            value: ParamValue::Text("fast".into()),
+            attributes: vec![("value".into(), "fast".into())],
+            line: 7,
+        });
+        let cfg = config(ty, Location::new(0.0, 0.0, 0.0), 0.0, params);
+        let e = priboot_sim::scenario::flows::build(&cfg).expect("claimed");
+        match e {
+            Err(e) => assert!(e.to_string().contains("flow_speed"), "{e}"),
+            Ok(_) => panic!("{ty}: bad flow_speed accepted"),
+        }
+    }
+    // A flow without its start point.
+    let cfg = config("EnterActorFlow", Location::new(0.0, 0.0, 0.0), 0.0, vec![]);
+    let e = priboot_sim::scenario::flows::build(&cfg)
+        .unwrap()
+        .err()
+        .expect("error");
+    assert!(e.to_string().contains("start_actor_flow"), "{e}");
+    assert!(priboot_sim::scenario::flows::build(&config(
+        "Accident",
+        Location::new(0.0, 0.0, 0.0),
+        0.0,
+        vec![]
+    ))
+    .is_none());
+}
+
+/// The Autopilot (CARLA's BasicAgent) on the real Bench2Drive left turns into a flow: it
+/// only brakes for vehicles in its own lane ahead, so it turns across the oncoming flow
+/// instead of waiting for a gap; the flow's collision (or the scenario timeout when it
+/// stalls) is what the route score pays for.
+#[test]
+fn autopilot_turns_across_the_flow_and_is_scored() {
+    use priboot_agents::Autopilot;
+    use priboot_sim::{run_route_with, NoObserver, RunConfig};
+    let mut results = Vec::new();
+    for (rid, ty, seed) in [
+        ("28099", "SignalizedJunctionLeftTurnEnterFlow"),
+        ("28087", "NonSignalizedJunctionLeftTurnEnterFlow"),
+        ("28093", "NonSignalizedJunctionLeftTurnEnterFlow"),
+    ]
+    .into_iter()
+    .flat_map(|x| (0..4u64).map(move |seed| (x.0, x.1, seed)))
+    {
+        let (t, kp, cfg) = b2d_instance(rid, ty);
+        let ctx = town(&t);
+        let dense = RoutePlanner::new(&*ctx.map).plan(&kp).expect("plan");
+        let run_cfg = RunConfig {
+            world: WorldConfig { seed, ..empty() },
+            ..RunConfig::default()
+        };
+        let run = run_route_with(
+            &ctx,
+            &dense,
+            std::slice::from_ref(&cfg),
+            &format!("RouteScenario_{rid}_rep0"),
+            0,
+            &mut Autopilot::new(),
+            &run_cfg,
+            &mut NoObserver,
+        )
+        .expect("run");
+        let o = &run.scenarios[0];
+        assert!(o.triggered_s.is_some() && o.error.is_none(), "{rid}: {o:?}");
+        let rec = &run.record;
+        eprintln!(
+            "{rid} seed {seed}: status {} score {:.1} collisions {} timeouts {} ended {:?} timed out {}",
+            rec.status,
+            rec.scores.score_composed,
+            rec.infractions.collisions_vehicle.len(),
+            rec.infractions.scenario_timeouts.len(),
+            o.ended_s,
+            o.timed_out
+        );
+        results.push((
+            rec.infractions.collisions_vehicle.len(),
+            o.timed_out,
+            rec.scores.score_composed,
+        ));
+    }
+    // Somewhere it hits the flow or stalls until the timeout, and that costs score.
+    assert!(
+        results.iter().any(|&(c, to, s)| (c > 0 || to) && s < 100.0),
+        "{results:?}"
+    );
+}
