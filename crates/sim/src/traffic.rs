@@ -75,6 +75,9 @@ pub struct VehicleScript {
     pub fixed_plan: bool,
     /// A background vehicle the scenario took over: given back (not removed) at cleanup.
     pub taken_over: bool,
+    /// Hold `target_speed_mps` exactly, whatever is ahead (CARLA's
+    /// `enable_constant_velocity`, used by `ActorFlow` until a flow vehicle collides).
+    pub constant_speed: bool,
 }
 
 impl VehicleScript {
@@ -90,6 +93,7 @@ impl VehicleScript {
             lateral_offset_m: 0.0,
             fixed_plan: false,
             taken_over: false,
+            constant_speed: false,
         }
     }
 }
@@ -445,6 +449,13 @@ pub fn update_vehicle(
         }
     }
 
+    if let Some(target) = sc
+        .filter(|s| s.constant_speed)
+        .and_then(|s| s.target_speed_mps)
+    {
+        acc = (target - v) / ctx.dt;
+        reason = Reason::Free;
+    }
     if sc.is_some_and(|s| s.hold) {
         acc = -MAX_DECEL;
         reason = Reason::Held;
