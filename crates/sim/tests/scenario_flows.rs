@@ -837,11 +837,29 @@ fn sequential_lane_change_ends_after_200_m() {
 /// trigger point, the ScenarioTimeout hooks, the end, and its vehicles removed.
 #[test]
 fn manager_runs_a_real_instance_to_its_end() {
-    let (t, route, cfg) = b2d_route("26394", "MergerIntoSlowTrafficV2");
+    manager_run("26394", "MergerIntoSlowTrafficV2", empty(), 3);
+}
+
+/// The same among background traffic (which the flows drive through at constant speed).
+#[test]
+fn manager_runs_real_instances_among_traffic() {
+    let traffic = WorldConfig {
+        seed: 5,
+        ..WorldConfig::default()
+    };
+    manager_run("26401", "MergerIntoSlowTrafficV2", traffic.clone(), 3);
+    // No initial actors here and the ego does not wait: one or two flow cars.
+    manager_run("28099", "SignalizedJunctionLeftTurnEnterFlow", traffic, 1);
+}
+
+fn manager_run(rid: &str, ty: &str, world_cfg: WorldConfig, min_flow: usize) {
+    let (t, route, cfg) = b2d_route(rid, ty);
     let ctx = town(&t);
     let start = route[0].waypoint.transform;
-    let mut world = World::new(Arc::clone(&ctx), empty(), start);
+    let traffic = world_cfg.vehicles;
+    let mut world = World::new(Arc::clone(&ctx), world_cfg, start);
     let (mut m, skipped) = ScenarioManager::new(&route, &[cfg], 11);
+    assert_eq!(world.vehicles().is_empty(), traffic == 0);
     assert!(skipped.is_empty(), "{skipped:?}");
     let mut pos = 0.0f64;
     let mut hooks = Vec::new();
@@ -871,7 +889,10 @@ fn manager_runs_a_real_instance_to_its_end() {
         o.ended_s.is_some() && !o.timed_out && o.error.is_none(),
         "{o:?}"
     );
-    assert!(max_flow >= 3, "flow vehicles seen at once: {max_flow}");
+    assert!(
+        max_flow >= min_flow,
+        "{rid}: flow vehicles seen at once: {max_flow}"
+    );
     assert!(hooks
         .iter()
         .any(|h| matches!(h, ScenarioHook::ScenarioTimeoutTestStart { .. })));
