@@ -290,3 +290,35 @@ fn a_walker_the_ego_hits_stops_where_it_was_hit() {
         assert_eq!(v, &[0.0, 0.0]);
     }
 }
+
+#[test]
+fn at_the_trigger_background_traffic_leaves_space_in_front_of_the_ego() {
+    let (ctx, route, sc) = b2d_route("24224");
+    let cfg = only(&sc, "DynamicObjectCrossing");
+    let world = WorldConfig {
+        vehicles: 40,
+        walkers: 0,
+        props: 0,
+        seed: 3,
+        radius_m: Some(80.0),
+        ..WorldConfig::default()
+    };
+    let mut checked = false;
+    run_in(world, &ctx, &route, &[cfg], RECKLESS, 60.0, |t| {
+        let o = &t.manager.outcomes()[0];
+        if checked || o.triggered_s.is_none() {
+            return;
+        }
+        checked = true;
+        // distance 40 + 10 m of route ahead of the ego: no background vehicle on it.
+        let end = (t.head + 50).min(route.len() - 1);
+        for p in &route[t.head..end] {
+            let l = p.location();
+            for v in t.world.vehicles().iter().filter(|v| v.script.is_none()) {
+                let d = (v.pose[0] - l.x).hypot(v.pose[1] - l.y);
+                assert!(d > 1.5, "vehicle {} {d:.1} m from the route ahead", v.id);
+            }
+        }
+    });
+    assert!(checked, "triggered");
+}

@@ -136,7 +136,7 @@ pub fn run(
     scenarios: &[ScenarioConfig],
     driver: Driver,
     max_s: f64,
-    mut watch: impl FnMut(&Tick<'_>),
+    watch: impl FnMut(&Tick<'_>),
 ) -> ScenarioManager {
     let cfg = WorldConfig {
         vehicles: 0,
@@ -145,6 +145,19 @@ pub fn run(
         seed: 11,
         ..WorldConfig::default()
     };
+    run_in(cfg, ctx, route, scenarios, driver, max_s, watch)
+}
+
+/// [`run`] in a world with `cfg`'s traffic.
+pub fn run_in(
+    cfg: WorldConfig,
+    ctx: &Arc<MapContext>,
+    route: &[RoutePoint],
+    scenarios: &[ScenarioConfig],
+    driver: Driver,
+    max_s: f64,
+    mut watch: impl FnMut(&Tick<'_>),
+) -> ScenarioManager {
     let mut world = World::new(Arc::clone(ctx), cfg, route[0].waypoint.transform);
     let (mut manager, skipped) = ScenarioManager::new(route, scenarios, 11);
     assert!(skipped.is_empty(), "skipped: {skipped:?}");

@@ -7,12 +7,13 @@
 //! collision point within 3.5 s or is within 12 m of it, each walker waits its own idle
 //! time U(0, 1.5) s and walks 2.3 × its distance to the collision point at U(1.3, 2.0) m/s;
 //! then it is removed. The scenario ends when all have crossed and the ego has driven 40 m
-//! since they started. Not blocking.
+//! since they started. Not blocking. At the trigger, background traffic on the route up to
+//! the crosswalk is removed (`HandleJunctionScenario` with `clear_ego_entry`).
 
 use super::mover::Crossing;
 use super::sides::{pick_walker, towards_sidewalk, WALKER};
-use crate::scenario::junctions::geometry::route_distance;
-use crate::scenario::support::{ego_within, trigger_waypoint, Side};
+use crate::scenario::junctions::geometry::{clear_route_ahead, route_distance};
+use crate::scenario::support::{ego_within, nearest_route_index, trigger_waypoint, Side};
 use crate::scenario::{Scenario, ScenarioCtx, ScenarioError, Status};
 use priboot_map::LaneType;
 use rand::Rng;
@@ -52,6 +53,10 @@ pub struct PedestrianCrossing {
 impl PedestrianCrossing {
     pub fn new() -> PedestrianCrossing {
         PedestrianCrossing::default()
+    }
+
+    fn collision_loc(&self) -> priboot_map::Location {
+        priboot_map::Location::new(self.collision[0], self.collision[1], 0.0)
     }
 }
 
@@ -107,6 +112,10 @@ impl Scenario for PedestrianCrossing {
     fn tick(&mut self, ctx: &mut ScenarioCtx<'_>) -> Status {
         let phase = match self.phase {
             None => {
+                // HandleJunctionScenario(clear_ego_entry): the ego's way to the crosswalk.
+                let to = nearest_route_index(ctx.route, &self.collision_loc());
+                let m = route_distance(ctx.route, ctx.route_index, to);
+                clear_route_ahead(ctx.world, ctx.route, ctx.route_index, m);
                 for w in &self.walkers {
                     let id = ctx.world.spawn_scripted(
                         ctx.id,

@@ -6,11 +6,13 @@
 //! setup on; at the trigger the walker appears beside it; it starts when the ego would reach
 //! the collision point (the driving-lane point level with the walker) within the reaction
 //! time or is within 6 m of it, crosses at 2 m/s, is removed with the blocker after the
-//! crossing, and the scenario ends once the ego has driven 40 m more. Not blocking.
+//! crossing, and the scenario ends once the ego has driven 40 m more. Not blocking. At the
+//! trigger, background traffic on the route up to `distance` + 10 m (+ 15 m for the
+//! parking version) is removed (`LeaveSpaceInFront`).
 
 use super::mover::Crossing;
 use super::sides::{blocker_extent, pick_car, pick_walker, towards_sidewalk, WALKER};
-use crate::scenario::junctions::geometry::route_distance;
+use crate::scenario::junctions::geometry::{clear_route_ahead, route_distance};
 use crate::scenario::support::{ahead, ego_within, param_f64, param_side, trigger_waypoint, Side};
 use crate::scenario::{Scenario, ScenarioCtx, ScenarioError, Status};
 use priboot_map::{LaneType, Waypoint};
@@ -231,6 +233,13 @@ impl Scenario for SideCrossing {
             return Status::Done;
         };
         if self.walker.is_none() {
+            // LeaveSpaceInFront: distance + 10 m (DynamicObjectCrossing), + 15 m (parking).
+            let extra = match self.kind {
+                Kind::Prop => 10.0,
+                Kind::Parked => 15.0,
+            };
+            let ahead_m = self.distance_m + extra;
+            clear_route_ahead(ctx.world, ctx.route, ctx.route_index, ahead_m);
             let w = ctx.world.spawn_scripted(
                 ctx.id,
                 pick_walker(ctx.rng),

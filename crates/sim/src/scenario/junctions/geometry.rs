@@ -4,6 +4,7 @@
 
 use crate::lanes::{angle_diff_deg, LaneGraph};
 use crate::signals::Signals;
+use crate::world::World;
 use priboot_map::LaneType;
 use priboot_routes::RoutePoint;
 
@@ -36,6 +37,17 @@ pub fn junction_area(route: &[RoutePoint], j: &RouteJunction) -> ([f64; 2], f64)
     let (a, b) = (route[j.entry].location(), route[j.exit].location());
     let r = 0.5 * (b.x - a.x).hypot(b.y - a.y) + 5.0;
     ([0.5 * (a.x + b.x), 0.5 * (a.y + b.y)], r)
+}
+
+/// Removes the background vehicles (and walkers) standing on the route from index `from`
+/// for `metres`: scenario_runner's `LeaveSpaceInFront` / `clear_ego_entry`, so that the
+/// ego meets the scenario without traffic in between.
+pub fn clear_route_ahead(world: &mut World, route: &[RoutePoint], from: usize, metres: f64) {
+    let to = index_after(route, from, metres);
+    for p in route[from.min(to)..=to].iter().step_by(3) {
+        let l = p.location();
+        world.clear_background_near(l.x, l.y, 3.0);
+    }
 }
 
 /// Route distance from index `a` to index `b` (0 when b <= a), metres.
