@@ -1,0 +1,355 @@
+//! `expert`: a privileged demonstrator. It reads the current state of every actor in the
+//! world snapshot (pose, box, velocity, class), the light states, the stop signs and the
+//! map, never another actor's plan, and drives the route:
+//!
+//! - lateral: pure pursuit on the dense route (lookahead grows with speed), shifted by the
+//!   lateral plan ([`maneuver`]: passing blocked lanes, moving aside for emergency
+//!   vehicles, merging back);
+//! - longitudinal: the speed limit capped by the route curvature (lateral acceleration
+//!   <= 2.2 m/s^2, braking ahead of bends), then every stop constraint ([`hazards`]: leaders
+//!   in the corridor, actors predicted to enter it; [`signals`]: red / yellow lights,
+//!   stop signs) as the speed from which the ego can still stop comfortably, with harder
+//!   braking when a gap closes too fast.
+
+pub mod control;
+pub mod hazards;
+pub mod maneuver;
+pub mod offset;
+pub mod path;
+pub mod predict;
+pub mod signals;
+
+use hazards::{EgoOnPath, Stop, Why, COMFORT_DECEL};
+use maneuver::{Lateral, PASS_SPEED_MPS};
+use path::LocalPath;
+use predict::{Track, MOVING_MPS};
+use priboot_routes::RoutePoint;
+use priboot_sim::geom::Obb;
+use priboot_sim::{Agent, Control, Observation};
+use std::collections::BTreeMap;
+
+/// Path built ahead of the route head, metres.
+const PATH_LEN_M: f64 = 150.0;
+/// Lateral acceleration allowed in bends, m/s^2.
+const LAT_ACCEL: f64 = 2.2;
+/// Deceleration planned ahead of bends, m/s^2.
+const CURVE_DECEL: f64 = 2.0;
+/// Highest acceleration asked for, m/s^2.
+const MAX_ACCEL: f64 = 2.5;
+/// Gain from speed error to acceleration, 1/s.
+const SPEED_GAIN: f64 = 1.5;
+/// An actor standing this long in the lane counts as an obstacle to pass, seconds.
+const BLOCKER_STILL_S: f64 = 2.0;
+/// Stopped this long, the ego creeps past standing actors it does not touch, seconds.
+const CREEP_AFTER_S: f64 = 8.0;
+
+/// What the expert decided last tick (for tests and debugging).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Decision {
+    pub target_speed_mps: f64,
+    /// The constraint that set the target speed, if one did.
+    pub limited_by: Option<Why>,
+    /// Lateral offset of the path at the ego, metres (positive right).
+    pub offset_m: f64,
+    pub passing: bool,
+    pub aside: bool,
+}
+
+/// The privileged demonstrator.
+#[derive(Debug, Default)]
+pub struct Expert {
+    lateral: Lateral,
+    stop_signs: signals::StopSignMemory,
+    /// Game time since which each actor has been standing.
+    still_since: BTreeMap<u64, f64>,
+    pub last: Decision,
+}
+
+impl Expert {
+    pub fn new() -> Expert {
+        Expert::default()
+    }
+}
+
+/// Speed allowed now by the bends ahead: each path point's curvature speed, reachable by
+/// braking at `CURVE_DECEL` from here.
+fn curve_speed(path: &LocalPath, front: f64, v_limit: f64) -> f64 {
+    let mut v = v_limit;
+    for p in &path.pts {
+        if p.s < front - 3.0 {
+            continue;
+        }
+        let d = (p.s - front).max(0.0);
+        if d > 80.0 {
+            break;
+        }
+        let vc = (LAT_ACCEL / p.kappa.abs().max(1e-4)).sqrt();
+        v = v.min((vc * vc + 2.0 * CURVE_DECEL * d).sqrt());
+    }
+    v.max(2.0)
+}
+
+/// The first actor in the ego's box stretched forward by 1 m + 0.5 s of travel.
+fn about_to_hit(tracks: &[Track], ego: [f64; 3], v: f64, hl: f64, hw: f64) -> Option<u64> {
+    let ext = 1.0 + 0.5 * v;
+    let (s, c) = ego[2].to_radians().sin_cos();
+    let sweep = Obb::new(
+        ego[0] + 0.5 * ext * c,
+        ego[1] + 0.5 * ext * s,
+        ego[2],
+        hl + 0.5 * ext,
+        hw + 0.15,
+    );
+    tracks
+        .iter()
+        .find(|t| {
+            let (dx, dy) = (t.x - ego[0], t.y - ego[1]);
+            // Only what is ahead of the ego centre: a follower touching the rear is not ours.
+            c * dx + s * dy > 0.0
+                && Obb::new(t.x, t.y, t.yaw.to_degrees(), t.hx, t.hy).overlaps(&sweep)
+        })
+        .map(|t| t.id)
+}
+
+impl Agent for Expert {
+    fn name(&self) -> &str {
+        "expert"
+    }
+
+    fn setup(&mut self, _route: &[RoutePoint]) {
+        *self = Expert::new();
+    }
+
+    fn run_step(&mut self, obs: &Observation<'_>) -> Control {
+        let world = obs.world;
+        let params = world.ego_params();
+        let e = obs.ego;
+        let path = LocalPath::from_route(obs.route, PATH_LEN_M);
+        let Some(pr) = path.project(e.x, e.y) else {
+            return Control::brake(1.0);
+        };
+        if path.is_empty() {
+            return Control::brake(1.0);
+        }
+        let v = e.speed_mps.max(0.0);
+        let (hl, hw) = (params.extent[0], params.extent[1]);
+        let v_limit = (obs.speed_limit_kmh / 3.6).max(3.0);
+        let v_curve = curve_speed(&path, pr.s + hl, v_limit);
+        let mut ego = EgoOnPath {
+            s: pr.s,
+            l: pr.l,
+            v,
+            half_length: hl,
+            half_width: hw,
+            v_go: v_curve,
+        };
+        let tracks: Vec<Track> = obs.snapshot.actors.iter().map(Track::from_actor).collect();
+        let now = obs.time_s;
+        self.still_since
+            .retain(|id, _| tracks.iter().any(|t| t.id == *id));
+        for t in &tracks {
+            if t.speed() < MOVING_MPS {
+                self.still_since.entry(t.id).or_insert(now);
+            } else {
+                self.still_since.remove(&t.id);
+            }
+        }
+
+        // Lateral plan.
+        let ctx = maneuver::Ctx {
+            path: &path,
+            route: obs.route,
+            map: world.map(),
+            graph: world.graph(),
+            signals: world.signals(),
+            ego: &ego,
+            tracks: &tracks,
+        };
+        let mut offset = self.lateral.offset(&ctx, now);
+        if !matches!(self.lateral, Lateral::Aside { .. } | Lateral::Pass(_)) {
+            if let Some(ev) = maneuver::emergency_behind(&ctx, &offset) {
+                let shift = maneuver::aside_shift(&ctx, ev);
+                self.lateral = Lateral::Aside {
+                    shift,
+                    ev,
+                    clear_since: None,
+                };
+                offset = self.lateral.offset(&ctx, now);
+            }
+        }
+
+        // Longitudinal constraints.
+        let none = |_: &Track| false;
+        let mut haz = hazards::scan(
+            &path,
+            &ego,
+            &offset,
+            &tracks,
+            world.graph(),
+            world.signals(),
+            &none,
+        );
+        let mut stops = signals::signal_stops(
+            &path,
+            ego.front(),
+            v,
+            now,
+            world.signals(),
+            world.graph(),
+            obs.snapshot.stop_zone.as_ref(),
+            &mut self.stop_signs,
+        );
+        // A standing obstacle in the lane: pass it when a side is free and the gap safe.
+        if matches!(self.lateral, Lateral::Lane | Lateral::Return) {
+            if let Some((i, gap)) = haz.leader {
+                let t = &tracks[i];
+                let still = self
+                    .still_since
+                    .get(&t.id)
+                    .is_some_and(|&t0| now - t0 >= BLOCKER_STILL_S);
+                let blocker = t.class != priboot_snapshot::ActorClass::Pedestrian
+                    && t.speed() < MOVING_MPS
+                    && (t.is_static_prop() || still)
+                    && gap < 35.0
+                    && gap > 4.0
+                    && stops.is_empty()
+                    // Not at the end of the route (nothing to pass to).
+                    && path.route_end_s.is_none_or(|end| end - ego.front() > gap + 25.0)
+                    && !path.pts.iter().any(|p| {
+                        p.in_junction && p.s > ego.front() && p.s < ego.front() + gap + 20.0
+                    });
+                if blocker {
+                    let ctx = maneuver::Ctx {
+                        path: &path,
+                        route: obs.route,
+                        map: world.map(),
+                        graph: world.graph(),
+                        signals: world.signals(),
+                        ego: &ego,
+                        tracks: &tracks,
+                    };
+                    if let Some(p) = maneuver::plan_pass(&ctx, i, [e.x, e.y]) {
+                        self.lateral = Lateral::Pass(p);
+                        offset = self.lateral.offset(&ctx, now);
+                        haz = hazards::scan(
+                            &path,
+                            &ego,
+                            &offset,
+                            &tracks,
+                            world.graph(),
+                            world.signals(),
+                            &none,
+                        );
+                    } else {
+                        // Wait far enough back to have room to pull out later.
+                        for s in haz.stops.iter_mut() {
+                            if s.why == Why::Leader(t.id) {
+                                s.s0 = s.s0.max(7.0);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        stops.append(&mut haz.stops);
+        // Last line of defence: anything in the box the ego sweeps in the next half second
+        // along its actual heading.
+        if let Some(id) = about_to_hit(&tracks, [e.x, e.y, e.yaw_deg], v, hl, hw) {
+            stops.push(Stop {
+                gap: 0.0,
+                v_lead: 0.0,
+                s0: 0.0,
+                headway_s: 0.0,
+                why: Why::Leader(id),
+            });
+        }
+        // Deadlock breaker: traffic that stands because moving would touch the ego waits for
+        // it. After a while, creep past a standing actor the ego does not quite touch.
+        if obs.block_time_s > CREEP_AFTER_S {
+            for st in stops.iter_mut() {
+                let Why::Leader(id) = st.why else { continue };
+                let Some(t) = tracks.iter().find(|t| t.id == id) else {
+                    continue;
+                };
+                if st.gap < 2.0 && t.speed() < MOVING_MPS {
+                    let narrow = about_to_hit(
+                        std::slice::from_ref(t),
+                        [e.x, e.y, e.yaw_deg],
+                        0.0,
+                        hl - 0.4,
+                        hw - 0.1,
+                    );
+                    if narrow.is_none() {
+                        *st = Stop {
+                            gap: 3.0,
+                            v_lead: 0.0,
+                            s0: 2.5,
+                            headway_s: 0.0,
+                            why: st.why,
+                        };
+                    }
+                }
+            }
+        }
+        // The end of the route: stop with the centre 3 m past the last point (the
+        // Leaderboard counts the route complete once the last points are passed).
+        if let Some(end) = path.route_end_s {
+            stops.push(Stop {
+                gap: end + 3.0 - ego.s,
+                v_lead: 0.0,
+                s0: 0.0,
+                headway_s: 0.0,
+                why: Why::EndOfRoute,
+            });
+        }
+
+        // Target speed and acceleration.
+        let mut v_target = v_curve;
+        if matches!(self.lateral, Lateral::Pass(_)) {
+            v_target = v_target.min(PASS_SPEED_MPS);
+        }
+        if matches!(self.lateral, Lateral::Aside { .. }) && offset.at(ego.s + 5.0) > 0.0 {
+            // Hugging the lane edge: slow, so the emergency vehicle gets by.
+            v_target = v_target.min(4.0);
+        }
+        ego.v_go = v_target;
+        let mut limited_by = None;
+        let mut accel_cap = f64::INFINITY;
+        for s in &stops {
+            let a = s.allowed_speed();
+            if a < v_target {
+                v_target = a;
+                limited_by = Some(s.why);
+            }
+            let r = s.required_accel(v);
+            if r < -COMFORT_DECEL {
+                accel_cap = accel_cap.min(r);
+            }
+        }
+        let mut accel = (SPEED_GAIN * (v_target - v)).clamp(-params.max_brake_mps2, MAX_ACCEL);
+        accel = accel.min(accel_cap.max(-params.max_brake_mps2));
+        let hold = v_target < 0.05 && v < 0.5;
+        let (throttle, brake) = control::longitudinal(params, v, accel, hold);
+
+        // Steering: pure pursuit on the shifted path.
+        let look = (2.5 + 0.55 * v).clamp(3.0, 15.0);
+        let s_t = ego.s + look;
+        let (target, _) = path.pose_at(s_t, offset.at(s_t));
+        let steer = control::pure_pursuit(params, [e.x, e.y, e.yaw_deg.to_radians()], target);
+
+        self.last = Decision {
+            target_speed_mps: v_target,
+            limited_by,
+            offset_m: offset.at(ego.s),
+            passing: matches!(self.lateral, Lateral::Pass(_)),
+            aside: matches!(self.lateral, Lateral::Aside { .. }),
+        };
+        Control {
+            throttle,
+            steer,
+            brake,
+            hand_brake: false,
+            reverse: false,
+        }
+    }
+}

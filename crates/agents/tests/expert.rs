@@ -1,0 +1,644 @@
+//! The expert's behaviours, each in a small closed loop on Town01 (or a generated town)
+//! with background traffic cleared and scripted actors added to the snapshot the agent
+//! sees. Collisions with scripted actors are checked here with the same box test as the
+//! world's.
+
+use priboot_agents::expert::hazards::Why;
+use priboot_agents::expert::path::LocalPath;
+use priboot_agents::Expert;
+use priboot_map::{LaneType, Location, Rotation, Transform};
+use priboot_routes::{DenseRoute, RoadOption, RoutePoint};
+use priboot_sim::geom::Obb;
+use priboot_sim::runner::ego_speed_limit_kmh;
+use priboot_sim::{
+    run_route, Agent, MapContext, Observation, RouteFollower, RunConfig, World, WorldConfig, DT_S,
+};
+use priboot_snapshot::{ActorClass, ActorState, Pose, Vec3};
+use std::sync::{Arc, OnceLock};
+
+fn town01() -> Arc<MapContext> {
+    static CTX: OnceLock<Arc<MapContext>> = OnceLock::new();
+    CTX.get_or_init(|| {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../../shared/data/maps/Town01.xodr"
+        );
+        let map = priboot_map::Map::from_file(path).expect("Town01");
+        Arc::new(MapContext::new(Arc::new(map)))
+    })
+    .clone()
+}
+
+fn towngen() -> Arc<MapContext> {
+    static CTX: OnceLock<Arc<MapContext>> = OnceLock::new();
+    CTX.get_or_init(|| {
+        let spec = priboot_towngen::TownSpec::new(700.0, 3);
+        let text = priboot_towngen::generate_town(&spec).expect("town");
+        let map = priboot_map::Map::from_xodr_str("gen", &text).expect("map");
+        Arc::new(MapContext::new(Arc::new(map)))
+    })
+    .clone()
+}
+
+/// Route points every metre along a sequence of lane paths.
+fn route_along(ctx: &MapContext, paths: &[u32], d0: f64, d_end_last: f64) -> Vec<RoutePoint> {
+    let mut out = Vec::new();
+    for (k, &p) in paths.iter().enumerate() {
+        let lane = ctx.graph.path(p);
+        let start = if k == 0 { d0 } else { 0.5 };
+        let end = if k + 1 == paths.len() {
+            d_end_last.min(lane.length)
+        } else {
+            lane.length - 0.5
+        };
+        let mut d = start;
+        while d <= end {
+            let wp = ctx.map.waypoint_on_lane(lane.lane_index, lane.road_s_at(d));
+            out.push(RoutePoint {
+                waypoint: wp,
+                option: RoadOption::LaneFollow,
+            });
+            d += 1.0;
+        }
+    }
+    out
+}
+
+/// A straight-ish driving lane at least `len` metres long outside junctions; with
+/// `two_way`, its left neighbour drives the other way.
+fn long_lane(ctx: &MapContext, len: f64, two_way: bool) -> u32 {
+    (0..ctx.graph.paths.len() as u32)
+        .filter(|&p| {
+            let l = ctx.graph.path(p);
+            if l.lane_type != LaneType::DRIVING || l.is_junction() || l.length < len {
+                return false;
+            }
+            let turn = l
+                .seg_yaw_deg
+                .iter()
+                .map(|y| priboot_sim::lanes::angle_diff_deg(*y, l.seg_yaw_deg[0]).abs())
+                .fold(0.0, f64::max);
+            let mid = ctx
+                .map
+                .waypoint_on_lane(l.lane_index, l.road_s_at(0.5 * l.length));
+            let left = ctx.map.left_lane(&mid);
+            let ok_left = left.is_some_and(|n| {
+                n.lane_type == LaneType::DRIVING && (n.lane_id * mid.lane_id < 0) == two_way
+            });
+            turn < 3.0 && ok_left
+        })
+        .max_by(|&a, &b| {
+            ctx.graph
+                .path(a)
+                .length
+                .total_cmp(&ctx.graph.path(b).length)
+        })
+        .expect("a long lane")
+}
+
+/// How a scripted actor moves.
+#[derive(Clone)]
+enum Motion {
+    /// Along `path` from station `s0` at `speed` (negative: against the path), `lateral`
+    /// metres right of it, from time `t0`.
+    Along {
+        path: LocalPath,
+        s0: f64,
+        speed: f64,
+        lateral: f64,
+        t0: f64,
+    },
+}
+
+#[derive(Clone)]
+struct Scripted {
+    id: u64,
+    type_id: &'static str,
+    extent: [f64; 3],
+    motion: Motion,
+}
+
+impl Scripted {
+    fn state(&self, t: f64) -> ActorState {
+        let Motion::Along {
+            path,
+            s0,
+            speed,
+            lateral,
+            t0,
+        } = &self.motion;
+        let dt = (t - t0).max(0.0);
+        let moving = t >= *t0 && {
+            let s = s0 + speed * dt;
+            s > 0.0 && s < path.length()
+        };
+        let s = (s0 + speed * dt).clamp(0.0, path.length());
+        let (xy, mut yaw) = path.pose_at(s, *lateral);
+        if *speed < 0.0 {
+            yaw += std::f64::consts::PI;
+        }
+        let v = if moving { speed.abs() } else { 0.0 };
+        ActorState {
+            id: self.id,
+            class: ActorClass::from_type_id(self.type_id).unwrap_or(ActorClass::StaticProp),
+            type_id: self.type_id.to_string(),
+            pose: Pose {
+                location: Vec3::new(xy[0], xy[1], 0.0),
+                yaw_deg: yaw.to_degrees(),
+                pitch_deg: 0.0,
+                roll_deg: 0.0,
+            },
+            extent: Vec3::new(self.extent[0], self.extent[1], self.extent[2]),
+            velocity: Vec3::new(v * yaw.cos(), v * yaw.sin(), 0.0),
+        }
+    }
+}
+
+/// One tick of a run, as the test sees it.
+#[derive(Clone, Debug)]
+struct Tick {
+    t: f64,
+    speed: f64,
+    /// Ego centre on the route: station, lateral.
+    s: f64,
+    l: f64,
+    limited_by: Option<Why>,
+    passing: bool,
+    aside: bool,
+    /// Smallest box distance proxy: true when the ego box overlaps a scripted actor.
+    hit: bool,
+}
+
+/// Drives `route` with the expert for `seconds` (or to the route end) among `actors`.
+fn drive(
+    ctx: &Arc<MapContext>,
+    route: &[RoutePoint],
+    actors: &[Scripted],
+    seconds: f64,
+    ego_lateral: f64,
+) -> Vec<Tick> {
+    let cfg = WorldConfig {
+        vehicles: 0,
+        walkers: 0,
+        props: 0,
+        ..WorldConfig::default()
+    };
+    let start = route[0].waypoint.transform;
+    let mut world = World::new(Arc::clone(ctx), cfg, start);
+    world.clear_traffic();
+    let yaw = start.rotation.yaw.to_radians();
+    let l = start.location;
+    world.set_ego_pose(
+        l.x - yaw.sin() * ego_lateral,
+        l.y + yaw.cos() * ego_lateral,
+        l.z,
+        start.rotation.yaw,
+    );
+    let full = LocalPath::from_route(route, f64::INFINITY);
+    let mut expert = Expert::new();
+    expert.setup(route);
+    let mut follower = RouteFollower::default();
+    let mut snap = world.snapshot();
+    let mut out = Vec::new();
+    let ext = world.ego_params().extent;
+    for _ in 0..(seconds / DT_S) as usize {
+        follower.truncate(route, world.ego());
+        world.snapshot_into(&mut snap);
+        let t = world.time_s();
+        snap.actors.extend(actors.iter().map(|a| a.state(t)));
+        let control = {
+            let obs = Observation {
+                world: &world,
+                snapshot: &snap,
+                ego: world.ego(),
+                route: follower.remaining(route),
+                command: follower.command(route),
+                target_point: follower.target_point(route, world.ego()),
+                speed_limit_kmh: ego_speed_limit_kmh(&world),
+                block_time_s: follower.block_time_s,
+                speed_mps: follower.speed_mps,
+                time_s: t,
+                bev: None,
+            };
+            expert.run_step(&obs)
+        };
+        follower.update_block_time(DT_S);
+        world.step(control);
+        follower.update_speed(world.ego(), DT_S);
+        let e = *world.ego();
+        let ego_box = Obb::new(e.x, e.y, e.yaw_deg, ext[0], ext[1]);
+        let t = world.time_s();
+        let hit = actors.iter().any(|a| {
+            let s = a.state(t);
+            Obb::new(
+                s.pose.location.x,
+                s.pose.location.y,
+                s.pose.yaw_deg,
+                s.extent.x,
+                s.extent.y,
+            )
+            .overlaps(&ego_box)
+        });
+        let p = full.project(e.x, e.y).expect("on the route");
+        out.push(Tick {
+            t,
+            speed: e.speed_mps,
+            s: p.s,
+            l: p.l,
+            limited_by: expert.last.limited_by,
+            passing: expert.last.passing,
+            aside: expert.last.aside,
+            hit,
+        });
+        if p.s > full.route_end_s.unwrap_or(full.length()) && e.speed_mps < 0.1 {
+            break;
+        }
+    }
+    out
+}
+
+fn no_hits(ticks: &[Tick]) {
+    if let Some(t) = ticks.iter().find(|t| t.hit) {
+        panic!("the ego hit a scripted actor at {t:?}");
+    }
+}
+
+const CAR: [f64; 3] = [2.45, 1.06, 0.75];
+
+#[test]
+fn follows_a_straight_lane_to_its_end_near_the_speed_limit() {
+    let ctx = town01();
+    let lane = long_lane(&ctx, 200.0, true);
+    let route = route_along(&ctx, &[lane], 5.0, 200.0);
+    let ticks = drive(&ctx, &route, &[], 60.0, 0.0);
+    let last = ticks.last().unwrap();
+    assert!(last.s > 185.0, "stopped at the end: {last:?}");
+    let vmax = ticks.iter().map(|t| t.speed).fold(0.0, f64::max);
+    let limit = ctx.graph.path(lane).speed_limit_mps.unwrap_or(30.0 / 3.6);
+    assert!(
+        vmax > limit - 0.5 && vmax < limit + 0.2,
+        "top speed {vmax}, limit {limit}"
+    );
+    let dev = ticks.iter().map(|t| t.l.abs()).fold(0.0, f64::max);
+    assert!(dev < 0.3, "lateral deviation {dev}");
+    assert!(last.speed < 0.1, "stops at the route end");
+}
+
+#[test]
+fn follows_a_slower_leader_at_a_safe_gap() {
+    let ctx = town01();
+    let lane = long_lane(&ctx, 200.0, true);
+    let route = route_along(&ctx, &[lane], 5.0, 200.0);
+    let full = LocalPath::from_route(&route, f64::INFINITY);
+    let leader = Scripted {
+        id: 7,
+        type_id: "vehicle.audi.a2",
+        extent: CAR,
+        motion: Motion::Along {
+            path: full.clone(),
+            s0: 30.0,
+            speed: 3.0,
+            lateral: 0.0,
+            t0: 0.0,
+        },
+    };
+    let ticks = drive(&ctx, &route, std::slice::from_ref(&leader), 30.0, 0.0);
+    no_hits(&ticks);
+    let min_gap = ticks
+        .iter()
+        .map(|t| 30.0 + 3.0 * t.t - t.s - 2.0 * CAR[0])
+        .fold(f64::INFINITY, f64::min);
+    assert!(min_gap > 2.5, "bumper gap {min_gap}");
+    let end = ticks.last().unwrap();
+    assert!((end.speed - 3.0).abs() < 0.5, "matches the leader: {end:?}");
+    assert!(matches!(end.limited_by, Some(Why::Leader(7))));
+}
+
+#[test]
+fn stops_for_a_pedestrian_crossing_then_goes_on() {
+    let ctx = town01();
+    let lane = long_lane(&ctx, 200.0, true);
+    let route = route_along(&ctx, &[lane], 5.0, 150.0);
+    let full = LocalPath::from_route(&route, f64::INFINITY);
+    // A walker crossing from the right kerb at station 40, 1.2 m/s, starting at t = 2 s.
+    let (p, yaw) = full.pose_at(40.0, 6.0);
+    let across = yaw - std::f64::consts::FRAC_PI_2;
+    let line: Vec<[f64; 2]> = (0..=14)
+        .map(|k| {
+            let d = k as f64;
+            [p[0] + d * across.cos(), p[1] + d * across.sin()]
+        })
+        .collect();
+    let walker = Scripted {
+        id: 9,
+        type_id: "walker.pedestrian.0001",
+        extent: [0.3, 0.3, 0.9],
+        motion: Motion::Along {
+            path: LocalPath::from_points(&line, 1.0),
+            s0: 0.0,
+            speed: 1.2,
+            lateral: 0.0,
+            t0: 2.0,
+        },
+    };
+    let ticks = drive(&ctx, &route, &[walker], 40.0, 0.0);
+    no_hits(&ticks);
+    assert!(
+        ticks
+            .iter()
+            .any(|t| t.limited_by == Some(Why::Yield(9)) || t.limited_by == Some(Why::Leader(9))),
+        "the walker slowed the ego"
+    );
+    assert!(ticks.last().unwrap().s > 120.0, "went on after the walker");
+}
+
+fn parked_car_ahead(full: &LocalPath, at: f64) -> Scripted {
+    Scripted {
+        id: 11,
+        type_id: "vehicle.lincoln.mkz_2020",
+        extent: CAR,
+        motion: Motion::Along {
+            path: full.clone(),
+            s0: at,
+            speed: 0.0,
+            lateral: 0.3,
+            t0: 0.0,
+        },
+    }
+}
+
+#[test]
+fn passes_a_parked_car_through_the_opposite_lane_and_returns() {
+    let ctx = town01();
+    let lane = long_lane(&ctx, 200.0, true);
+    let route = route_along(&ctx, &[lane], 5.0, 200.0);
+    let full = LocalPath::from_route(&route, f64::INFINITY);
+    let ticks = drive(&ctx, &route, &[parked_car_ahead(&full, 60.0)], 50.0, 0.0);
+    no_hits(&ticks);
+    assert!(ticks.iter().any(|t| t.passing), "never passed");
+    let beside = ticks
+        .iter()
+        .find(|t| (t.s - 60.0).abs() < 1.0)
+        .expect("reached the car");
+    assert!(
+        beside.l < -2.0,
+        "beside the car in the other lane: {beside:?}"
+    );
+    let end = ticks.last().unwrap();
+    assert!(end.s > 150.0 && end.l.abs() < 0.3, "back in lane: {end:?}");
+}
+
+#[test]
+fn waits_for_oncoming_traffic_before_passing() {
+    let ctx = town01();
+    let lane = long_lane(&ctx, 200.0, true);
+    let route = route_along(&ctx, &[lane], 5.0, 200.0);
+    let full = LocalPath::from_route(&route, f64::INFINITY);
+    let w = route[0].waypoint.lane_width;
+    // Oncoming in the other lane, from station 120 at 8 m/s: too close to pass before it.
+    let oncoming = Scripted {
+        id: 12,
+        type_id: "vehicle.audi.a2",
+        extent: CAR,
+        motion: Motion::Along {
+            path: full.clone(),
+            s0: 120.0,
+            speed: -8.0,
+            lateral: -w,
+            t0: 0.0,
+        },
+    };
+    let ticks = drive(
+        &ctx,
+        &route,
+        &[parked_car_ahead(&full, 50.0), oncoming],
+        50.0,
+        0.0,
+    );
+    no_hits(&ticks);
+    let first_pass = ticks.iter().find(|t| t.passing).expect("passed at last");
+    // The oncoming car is abreast of the ego when 190 - 8 t = s.
+    let meet = ticks
+        .iter()
+        .find(|t| 120.0 - 8.0 * t.t <= t.s)
+        .expect("they met");
+    assert!(
+        first_pass.t > meet.t - 1.0,
+        "pulled out at {} before the oncoming car went by at {}",
+        first_pass.t,
+        meet.t
+    );
+    assert!(ticks.last().unwrap().s > 120.0);
+}
+
+#[test]
+fn leaves_a_parking_spot_after_the_approaching_car() {
+    let ctx = town01();
+    let lane = long_lane(&ctx, 200.0, true);
+    let route = route_along(&ctx, &[lane], 40.0, 150.0);
+    let full = LocalPath::from_route(&route, f64::INFINITY);
+    // The route lane continues behind the spot: a car comes from 15 m behind at 8 m/s.
+    let behind_route = route_along(&ctx, &[lane], 0.5, 200.0);
+    let behind = LocalPath::from_route(&behind_route, f64::INFINITY);
+    let car = Scripted {
+        id: 13,
+        type_id: "vehicle.audi.a2",
+        extent: CAR,
+        motion: Motion::Along {
+            path: behind,
+            s0: 25.0,
+            speed: 8.0,
+            lateral: 0.0,
+            t0: 0.0,
+        },
+    };
+    let ticks = drive(&ctx, &route, &[car], 30.0, 2.6);
+    no_hits(&ticks);
+    // It has to wait: the car's rear passes the spot (station 0 of the route) at 2.2 s.
+    let merged = ticks.iter().find(|t| t.l.abs() < 1.0).expect("merged");
+    assert!(merged.t > 2.2, "merged at {} in front of the car", merged.t);
+    let end = ticks.last().unwrap();
+    assert!(end.s > 60.0 && end.l.abs() < 0.3, "{end:?}");
+    assert!(full.length() > 100.0);
+}
+
+#[test]
+fn moves_aside_for_an_emergency_vehicle_from_behind() {
+    let ctx = town01();
+    let lane = long_lane(&ctx, 200.0, true);
+    let route = route_along(&ctx, &[lane], 40.0, 200.0);
+    let behind_route = route_along(&ctx, &[lane], 0.5, 200.0);
+    let behind = LocalPath::from_route(&behind_route, f64::INFINITY);
+    // A police car overtakes half in the oncoming lane: only room if the ego keeps right.
+    let ev = Scripted {
+        id: 14,
+        type_id: "vehicle.dodge.charger_police_2020",
+        extent: [2.5, 1.0, 0.8],
+        motion: Motion::Along {
+            path: behind,
+            s0: 0.0,
+            speed: 16.0,
+            lateral: -1.9,
+            t0: 4.0,
+        },
+    };
+    let ticks = drive(&ctx, &route, &[ev], 25.0, 0.0);
+    no_hits(&ticks);
+    assert!(ticks.iter().any(|t| t.aside), "never moved aside");
+    let end = ticks.last().unwrap();
+    assert!(!end.aside && end.l.abs() < 0.4, "back in lane: {end:?}");
+}
+
+/// A route across a junction from approach `a` through junction lane `j` onward.
+fn across_junction(ctx: &MapContext, a: u32, j: u32) -> Vec<RoutePoint> {
+    let jl = ctx.graph.path(j);
+    let exit = jl.next[0];
+    let al = ctx.graph.path(a);
+    route_along(ctx, &[a, j, exit], (al.length - 60.0).max(0.5), 40.0)
+}
+
+/// The straightest junction lane out of `a`.
+fn straight_on(ctx: &MapContext, a: u32) -> Option<u32> {
+    ctx.graph
+        .path(a)
+        .next
+        .iter()
+        .copied()
+        .filter(|&j| !ctx.graph.path(j).next.is_empty())
+        .min_by(|&x, &y| {
+            let turn = |p: u32| {
+                let l = ctx.graph.path(p);
+                priboot_sim::lanes::angle_diff_deg(
+                    l.seg_yaw_deg[l.seg_yaw_deg.len() - 1],
+                    l.seg_yaw_deg[0],
+                )
+                .abs()
+            };
+            turn(x).total_cmp(&turn(y))
+        })
+}
+
+#[test]
+fn stops_at_red_lights_and_never_crosses_one() {
+    let ctx = town01();
+    // Every lit approach of Town01 with a long enough lane, one run each would be slow:
+    // drive several approaches for 40 s each, in order, until one met a red light.
+    let world = World::new(
+        Arc::clone(&ctx),
+        WorldConfig {
+            vehicles: 0,
+            walkers: 0,
+            props: 0,
+            ..WorldConfig::default()
+        },
+        Transform {
+            location: Location::new(0.0, 0.0, 0.0),
+            rotation: Rotation::default(),
+        },
+    );
+    let approaches: Vec<u32> = world
+        .signals()
+        .lights
+        .iter()
+        .flat_map(|l| l.approach_paths.iter().copied())
+        .filter(|&p| ctx.graph.path(p).length > 70.0)
+        .take(4)
+        .collect();
+    let mut stopped_at_red = 0;
+    for a in approaches {
+        let Some(j) = straight_on(&ctx, a) else {
+            continue;
+        };
+        let route = across_junction(&ctx, a, j);
+        let dense = DenseRoute { points: route };
+        let run = run_route(
+            &ctx,
+            &dense,
+            "RouteScenario_0_rep0",
+            0,
+            &mut Expert::new(),
+            &RunConfig {
+                world: WorldConfig {
+                    vehicles: 0,
+                    walkers: 0,
+                    props: 0,
+                    ..WorldConfig::default()
+                },
+                max_ticks: 20 * 60,
+                ..RunConfig::default()
+            },
+        )
+        .expect("run");
+        assert!(
+            run.record.infractions.red_light.is_empty(),
+            "{:#?}",
+            run.record.infractions
+        );
+        assert!(run.record.infractions.collisions_layout.is_empty());
+        // A 100 m route at 8.3 m/s takes ~15 s; much longer means it waited at a red.
+        if run.record.meta.duration_game > 20.0 {
+            stopped_at_red += 1;
+        }
+        assert!(
+            run.record.scores.score_route > 99.0,
+            "{:#?}",
+            run.record.scores
+        );
+    }
+    assert!(stopped_at_red > 0, "no approach met a red light");
+}
+
+#[test]
+fn stops_at_a_stop_sign_then_goes_on() {
+    let ctx = towngen();
+    let world = World::new(
+        Arc::clone(&ctx),
+        WorldConfig {
+            vehicles: 0,
+            walkers: 0,
+            props: 0,
+            ..WorldConfig::default()
+        },
+        Transform {
+            location: Location::new(0.0, 0.0, 0.0),
+            rotation: Rotation::default(),
+        },
+    );
+    let a = world
+        .signals()
+        .stops
+        .iter()
+        .flat_map(|s| s.approach_paths.iter().copied())
+        .find(|&p| ctx.graph.path(p).length > 40.0)
+        .expect("a stop-sign approach");
+    let j = straight_on(&ctx, a).expect("a way on");
+    let route = across_junction(&ctx, a, j);
+    let run = run_route(
+        &ctx,
+        &DenseRoute { points: route },
+        "RouteScenario_0_rep0",
+        0,
+        &mut Expert::new(),
+        &RunConfig {
+            world: WorldConfig {
+                vehicles: 0,
+                walkers: 0,
+                props: 0,
+                ..WorldConfig::default()
+            },
+            max_ticks: 20 * 60,
+            ..RunConfig::default()
+        },
+    )
+    .expect("run");
+    assert!(
+        run.record.infractions.stop_infraction.is_empty(),
+        "{:#?}",
+        run.record.infractions
+    );
+    assert!(
+        run.record.scores.score_route > 99.0,
+        "{:#?}",
+        run.record.scores
+    );
+}
