@@ -1014,3 +1014,42 @@ fn autopilot_turns_across_the_flow_and_is_scored() {
         "{results:?}"
     );
 }
+
+/// Background traffic is kept off the flow's entry lanes while it runs.
+#[test]
+fn background_traffic_is_kept_off_the_flow_entry() {
+    let (t, kp, cfg) = b2d_instance("28087", "NonSignalizedJunctionLeftTurnEnterFlow");
+    let ctx = town(&t);
+    let route = route_points(&ctx, &kp);
+    let scen = JunctionTurn::from_config(&cfg, TurnKind::LeftEnterFlow, false).unwrap();
+    let mut h = Harness::new(&ctx, route, cfg, scen);
+    h.start();
+    let source_path = h.scen.flow().unwrap().spec.source.path;
+    let mut background_on_source = 0;
+    for k in 0..400 {
+        if k % 20 == 0 {
+            // A background car dropped on the source lane.
+            let p = ctx.graph.path(source_path);
+            let id = h
+                .world
+                .spawn_scenario_vehicle(
+                    "vehicle.audi.a2",
+                    source_path,
+                    0.5 * p.length,
+                    5.0,
+                    vec![],
+                    priboot_sim::traffic::VehicleScript::new(9),
+                )
+                .unwrap();
+            priboot_sim::World::release_vehicle(&mut h.world, id);
+        }
+        h.tick(0.0);
+        background_on_source += h
+            .world
+            .vehicles()
+            .iter()
+            .filter(|v| v.script.is_none() && v.path == source_path)
+            .count();
+    }
+    assert_eq!(background_on_source, 0);
+}

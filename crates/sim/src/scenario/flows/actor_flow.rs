@@ -89,6 +89,9 @@ pub struct ActorFlow {
     drifting: HashMap<u64, (f64, f64)>,
     /// Lane changes done so far.
     pub lane_changes: usize,
+    /// The plan up to its first junction: kept free of background traffic (the
+    /// BackgroundActivity's `remove_entries` / `RemoveRoadLane` on the source lanes).
+    entry_paths: Vec<u32>,
 }
 
 impl ActorFlow {
@@ -102,7 +105,14 @@ impl ActorFlow {
             .windows(2)
             .map(|w| !graph.path(w[0]).next.contains(&w[1]))
             .collect();
+        let first_junction = spec
+            .plan
+            .iter()
+            .position(|&p| graph.path(p).is_junction())
+            .unwrap_or(0);
+        let entry_paths = spec.plan[..=first_junction].to_vec();
         ActorFlow {
+            entry_paths,
             lane_change,
             drifting: HashMap::new(),
             lane_changes: 0,
@@ -140,6 +150,7 @@ impl ActorFlow {
             }
         }
         self.remove_at_sink(ctx);
+        self.clear_entry_lanes(ctx);
         self.change_lanes(ctx);
         if self.constant_speed && self.touches_ego(ctx) {
             self.stop_constant_speed(ctx);
@@ -205,6 +216,20 @@ impl ActorFlow {
             self.spawned += 1;
         }
         self.next_gap_m = draw_gap(self.spec.gap_m, ctx.rng);
+    }
+
+    /// Removes background vehicles from the flow's entry lanes (they respawn elsewhere).
+    fn clear_entry_lanes(&self, ctx: &mut ScenarioCtx<'_>) {
+        let ids: Vec<u64> = ctx
+            .world
+            .vehicles()
+            .iter()
+            .filter(|v| v.script.is_none() && self.entry_paths.contains(&v.path))
+            .map(|v| v.id)
+            .collect();
+        for id in ids {
+            ctx.world.remove_actor(id);
+        }
     }
 
     /// The paths after `plan[k]` up to the next lane change (the vehicle's own plan).
