@@ -11,7 +11,7 @@ use priboot_routes::{
     TriggerPoint,
 };
 use priboot_sim::ego::Control;
-use priboot_sim::scenario::flows::actor_flow::ActorFlow;
+use priboot_sim::scenario::flows::actor_flow::{ActorFlow, FLOW_BICYCLES};
 use priboot_sim::scenario::flows::roads::{RoadFlow, RoadKind};
 use priboot_sim::scenario::flows::turns::{JunctionTurn, TurnKind};
 use priboot_sim::scenario::support::nearest_route_index;
@@ -751,7 +751,16 @@ fn check_bicycles(rid: &str, ty: &str, signalized: bool) {
     let lights = h.world.signals().lights_of_junction(j.junction_id);
     let ego_index = ego_light(h.world.signals(), j.junction_id, wp.location());
     assert_eq!(ego_index.is_some(), signalized);
+    let mut kinds: Vec<&str> = Vec::new();
     let out = run(&mut h, 25.0, 6.0, 120.0, |h| {
+        for &id in h.scen.flows()[0].vehicles() {
+            if let Some(v) = h.world.vehicle(id) {
+                let k = priboot_sim::blueprints::VEHICLES[v.blueprint].type_id;
+                if !kinds.contains(&k) {
+                    kinds.push(k);
+                }
+            }
+        }
         states.push((
             h.elapsed_s(),
             lights.iter().map(|&i| light_state(&h.world, i)).collect(),
@@ -761,16 +770,10 @@ fn check_bicycles(rid: &str, ty: &str, signalized: bool) {
     assert_flow(&out.logs[0], &h.world, f, (15.0, 25.0), 5.0);
     assert!(out.done_s.is_some(), "did not end");
     // Only bicycles.
-    for id in out.logs[0].first.keys() {
-        let _ = id;
-    }
-    assert!(h
-        .world
-        .snapshot()
-        .actors
-        .iter()
-        .filter(|a| a.type_id.starts_with("vehicle."))
-        .all(|a| a.type_id.contains("bike") || a.type_id.contains("omafiets")));
+    assert!(
+        kinds.len() >= 2 && kinds.iter().all(|k| FLOW_BICYCLES.contains(k)),
+        "{kinds:?}"
+    );
     // They cross the ego's route inside the junction.
     let crossing = out.logs[0].trail.iter().any(|b| {
         h.route.iter().any(|p| {

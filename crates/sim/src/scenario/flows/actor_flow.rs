@@ -38,8 +38,12 @@ pub const FLOW_CARS: [&str; 6] = [
     "vehicle.mercedes.coupe_2020",
     "vehicle.lincoln.mkz_2020",
 ];
-/// Bicycle blueprints the simulator can drive (CARLA also has diamondback.century).
-pub const FLOW_BICYCLES: [&str; 2] = ["vehicle.bh.crossbike", "vehicle.gazelle.omafiets"];
+/// Bicycle blueprints (CARLA's `base_type == bicycle`).
+pub const FLOW_BICYCLES: [&str; 3] = [
+    "vehicle.bh.crossbike",
+    "vehicle.diamondback.century",
+    "vehicle.gazelle.omafiets",
+];
 
 /// Whether the flow is populated along its whole path when it starts (`initial_actors`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -152,7 +156,9 @@ impl ActorFlow {
         self.remove_at_sink(ctx);
         self.clear_entry_lanes(ctx);
         self.change_lanes(ctx);
-        if self.constant_speed && self.touches_ego(ctx) {
+        // Only the car flow reacts to a collision; BicycleFlow's agents keep ignoring
+        // vehicles.
+        if self.constant_speed && self.spec.kind == FlowKind::Cars && self.touches_ego(ctx) {
             self.stop_constant_speed(ctx);
         }
         let distance = match self.alive.last().and_then(|&id| ctx.world.vehicle(id)) {
