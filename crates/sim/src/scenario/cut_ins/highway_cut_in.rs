@@ -7,7 +7,7 @@
 //! lane, so no change is needed), 3 s on, at 80 % of the ego's speed; then it is removed.
 
 use super::common::lane_at;
-use super::common::{pick_car, route_paths};
+use super::common::{clear_background_on, pick_car, route_paths};
 use crate::scenario::support::param_location;
 use crate::scenario::{Scenario, ScenarioCtx, ScenarioError, Status};
 use crate::traffic::VehicleScript;
@@ -149,6 +149,11 @@ impl Scenario for HighwayCutIn {
 
     fn tick(&mut self, ctx: &mut ScenarioCtx<'_>) -> Status {
         if self.id.is_none() {
+            // HandleJunctionScenario(remove_entries=[ramp], clear_junction): no background
+            // traffic on the ramp car's lanes (ramp, merge junction, the lane after it).
+            let mut lanes = self.plan.clone();
+            lanes.push(self.start_path);
+            clear_background_on(ctx.world, &lanes, -1000.0, 1000.0);
             let car = pick_car(ctx.rng);
             let script = VehicleScript {
                 ignore_signals: true,

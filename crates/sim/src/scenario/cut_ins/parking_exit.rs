@@ -46,6 +46,8 @@ pub struct ParkingExit {
     flow_paths: Vec<u32>,
     flow_speed_mps: f64,
     flow: Vec<u64>,
+    /// Background vehicles on the flow lane, taken over while the scenario runs.
+    taken: Vec<u64>,
     last_spawn: Option<u64>,
     /// Ego location where it was parked, and the distance it drove since.
     parking_xy: [f64; 2],
@@ -79,6 +81,7 @@ pub fn build(cfg: &ScenarioConfig) -> Result<Box<dyn Scenario>, ScenarioError> {
         flow_paths: Vec::new(),
         flow_speed_mps: 0.0,
         flow: Vec::new(),
+        taken: Vec::new(),
         last_spawn: None,
         parking_xy: [0.0; 2],
         last_ego: [0.0; 2],
@@ -268,11 +271,31 @@ impl Scenario for ParkingExit {
                 .spawn_scenario_vehicle(car, sp, sd, speed, plan, script);
             self.flow.extend(self.last_spawn);
         }
+        // Background vehicles on the flow lane come under the same rule as the flow: taken
+        // over (given back at the end), so that none queues behind the parked ego where the
+        // lane locator puts it on their lane.
+        let newcomers: Vec<u64> = ctx
+            .world
+            .vehicles()
+            .iter()
+            .filter(|v| v.script.is_none() && self.flow_paths.contains(&v.path))
+            .map(|v| v.id)
+            .collect();
+        for id in newcomers {
+            let script = VehicleScript {
+                ignore_ego: true,
+                ..VehicleScript::new(ctx.id)
+            };
+            if ctx.world.script_vehicle(id, script) {
+                self.taken.push(id);
+            }
+        }
         // Flow vehicles see the ego once it is in their lane and ahead of them (one it
         // pulls out beside keeps going: the ego runs into its side).
         let intrudes = self.ego_in_flow_lane(ctx);
         let ego_half_len = ctx.world.ego_params().extent[0];
-        for &id in &self.flow {
+        self.taken.retain(|&id| ctx.world.vehicle(id).is_some());
+        for &id in self.flow.iter().chain(&self.taken) {
             let Some(v) = ctx.world.vehicle_mut(id) else {
                 continue;
             };
@@ -293,7 +316,7 @@ impl Scenario for ParkingExit {
         for id in self.parked.drain(..).chain(self.side_car.take()) {
             ctx.world.remove_actor(id);
         }
-        for id in self.flow.drain(..) {
+        for id in self.flow.drain(..).chain(self.taken.drain(..)) {
             ctx.world.release_vehicle(id);
         }
         ctx.remove_owned();
