@@ -82,8 +82,9 @@ impl CoverageAccumulator {
         }
     }
 
-    /// Splits an edge at x = 0 and x = cols; outside parts run along the border, where
-    /// their area still counts for the pixels inside.
+    /// Splits an edge at x = 0 and x = cols; parts left of the grid run along its left
+    /// border, where their area still counts for the pixels inside; parts right of it are
+    /// dropped.
     #[inline]
     fn add_edge_clipped(&mut self, a: [f32; 2], b: [f32; 2], sign: f32) {
         let w = self.cols_f;
@@ -98,6 +99,11 @@ impl CoverageAccumulator {
     fn add_edge_split(&mut self, a: [f32; 2], b: [f32; 2], sign: f32, w: f32) {
         if (a[1] < 0.0 && b[1] < 0.0) || (a[1] >= self.rows_f && b[1] >= self.rows_f) {
             return; // above or below the grid: no row to touch
+        }
+        if a[0] >= w && b[0] >= w {
+            // Right of the grid: its area lies beyond the last column, where no pixel
+            // reads it (`drain` carries the running sum to the row's end instead).
+            return;
         }
         let mut cuts = [0.0f32, 1.0, 1.0, 1.0];
         let mut k = 1;
@@ -118,6 +124,9 @@ impl CoverageAccumulator {
                 if i == 0 { a } else { at(cuts[i]) },
                 if i + 1 == k { b } else { at(cuts[i + 1]) },
             );
+            if p[0] + q[0] >= 2.0 * w {
+                continue; // the part right of the grid
+            }
             let p = [p[0].clamp(0.0, w), p[1]];
             let q = [q[0].clamp(0.0, w), q[1]];
             self.add_line(p, q, sign);
@@ -126,7 +135,7 @@ impl CoverageAccumulator {
 
     /// One edge with x inside [0, cols]: per pixel row, the signed area it leaves to its
     /// right, spread over the cells it crosses.
-    #[inline]
+    #[inline(always)]
     fn add_line(&mut self, p: [f32; 2], q: [f32; 2], sign: f32) {
         if p[1] == q[1] {
             return;
@@ -227,7 +236,26 @@ impl CoverageAccumulator {
                 let mut c = c0;
                 while c < c1 {
                     let ce = (c + RUN).min(c1);
-                    for (r, v) in run.iter_mut().zip(&mut self.acc[base + c..base + ce]) {
+                    let cells = &mut self.acc[base + c..base + ce];
+                    let out_run = &mut run[..ce - c];
+                    // Running sum four cells at a time: two dependent adds per four cells
+                    // instead of four (the sum's latency bounds this loop).
+                    let mut quads = cells.chunks_exact_mut(4);
+                    let mut outs = out_run.chunks_exact_mut(4);
+                    for (v, r) in (&mut quads).zip(&mut outs) {
+                        let (p01, p23) = (v[0] + v[1], v[2] + v[3]);
+                        let s0 = sum + v[0];
+                        let s1 = sum + p01;
+                        let s2 = s1 + v[2];
+                        let s3 = s1 + p23;
+                        r[0] = s0.abs().min(1.0);
+                        r[1] = s1.abs().min(1.0);
+                        r[2] = s2.abs().min(1.0);
+                        r[3] = s3.abs().min(1.0);
+                        v.fill(0.0);
+                        sum = s3;
+                    }
+                    for (v, r) in quads.into_remainder().iter_mut().zip(outs.into_remainder()) {
                         sum += *v;
                         *v = 0.0;
                         *r = sum.abs().min(1.0);
@@ -237,6 +265,12 @@ impl CoverageAccumulator {
                 }
                 dirty &= if e >= 64 { 0 } else { u64::MAX << e };
                 if dirty == 0 {
+                    // Shapes that leave the grid on the right (their right edges are not
+                    // accumulated) cover the rest of the row.
+                    let a = sum.abs().min(1.0);
+                    if c1 < cols && a > 1e-4 {
+                        f(out + c1, Run::Constant(cols - c1, a));
+                    }
                     break;
                 }
                 // Untouched blocks e..b at the running sum (inside a shape) or skipped.

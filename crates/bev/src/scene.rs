@@ -39,6 +39,8 @@ pub(crate) struct Shape {
 pub(crate) struct Scene {
     pub pts: Vec<[f32; 2]>,
     pub shapes: Vec<Shape>,
+    /// Scratch: distances along a broken line's vertices.
+    cum: Vec<f32>,
 }
 
 /// Which layer an actor class goes to under the rules (None: not drawn).
@@ -273,9 +275,11 @@ impl Scene {
         }
     }
 
-    /// Fills the wedges between two route strokes meeting at `c` with headings `h0`, `h1`
-    /// (small turns): on each side, a fan through the mid normal approximates the round join
-    /// within 0.01 px.
+    /// Fills the wedge between two route strokes meeting at `c` with headings `h0`, `h1`
+    /// (small turns): a fan through the mid normal approximates the round join within
+    /// 0.01 px. Only on the outer side of the turn: the inner side's sector lies inside the
+    /// first stroke (its points are behind `c` along `h0`, within the half width), so a fan
+    /// there would change no pixel of the union.
     fn round_join(&mut self, view: &View, c: (f64, f64), h0: f64, h1: f64) {
         let mut dh = h1 - h0;
         while dh > std::f64::consts::PI {
@@ -284,17 +288,20 @@ impl Scene {
         while dh < -std::f64::consts::PI {
             dh += std::f64::consts::TAU;
         }
-        let r = ROUTE_HALF_PX;
-        for side in [1.0f64, -1.0] {
-            let start = self.pts.len();
-            self.pts.push(view.canvas(c.0, c.1));
-            for t in [0.0, 0.5, 1.0] {
-                let h = h0 + dh * t + side * std::f64::consts::FRAC_PI_2;
-                self.pts
-                    .push(view.canvas(c.0 + r * h.cos(), c.1 + r * h.sin()));
-            }
-            self.finish(view, Layer::Route, false, start);
+        if dh == 0.0 {
+            return; // collinear: the strokes meet without a gap
         }
+        let r = ROUTE_HALF_PX;
+        // The gap opens at headings h0 - 90 deg .. h1 - 90 deg for dh > 0 (and mirrored).
+        let side = if dh > 0.0 { -1.0 } else { 1.0 };
+        let start = self.pts.len();
+        self.pts.push(view.canvas(c.0, c.1));
+        for t in [0.0, 0.5, 1.0] {
+            let h = h0 + dh * t + side * std::f64::consts::FRAC_PI_2;
+            self.pts
+                .push(view.canvas(c.0 + r * h.cos(), c.1 + r * h.sin()));
+        }
+        self.finish(view, Layer::Route, false, start);
     }
 
     /// The dashes of one broken-line chunk: 0.95 m on, 2.05 m off, starting at distances
@@ -304,18 +311,27 @@ impl Scene {
         const DASH: f32 = 0.95;
         const PERIOD: f32 = 3.0;
         const HALF: f32 = 0.05;
-        let mut seg = 0usize;
-        let mut seg_start = 0.0f32;
-        let point = |seg: usize, seg_start: f32, d: f32| {
+        if line.len() < 2 {
+            return;
+        }
+        // Distance along the line at each vertex (computed once; a chunk has <= 41).
+        let mut cum = std::mem::take(&mut self.cum);
+        cum.clear();
+        cum.push(0.0f32);
+        let mut total = 0.0f32;
+        for w in line.windows(2) {
+            let (dx, dy) = (w[1][0] - w[0][0], w[1][1] - w[0][1]);
+            total += (dx * dx + dy * dy).sqrt();
+            cum.push(total);
+        }
+        let point = |seg: usize, d: f32| {
             let (a, b) = (line[seg], line[seg + 1]);
-            let len = (b[0] - a[0]).hypot(b[1] - a[1]).max(1e-6);
-            let t = ((d - seg_start) / len).clamp(0.0, 1.0);
+            let len = (cum[seg + 1] - cum[seg]).max(1e-6);
+            let t = ((d - cum[seg]) / len).clamp(0.0, 1.0);
             [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t]
         };
-        let total: f32 = line
-            .windows(2)
-            .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
-            .sum();
+        let last_seg = line.len() - 2;
+        let mut seg = 0usize;
         let mut d0 = -phase;
         while d0 < total {
             let (s0, s1) = (d0.max(0.0), (d0 + DASH).min(total));
@@ -324,29 +340,17 @@ impl Scene {
                 continue;
             }
             // Advance to the segment holding s0, then find the one holding s1.
-            while seg + 2 < line.len()
-                && seg_start
-                    + (line[seg + 1][0] - line[seg][0]).hypot(line[seg + 1][1] - line[seg][1])
-                    < s0
-            {
-                seg_start +=
-                    (line[seg + 1][0] - line[seg][0]).hypot(line[seg + 1][1] - line[seg][1]);
+            while seg < last_seg && cum[seg + 1] < s0 {
                 seg += 1;
             }
-            let p0 = point(seg, seg_start, s0);
-            let (mut seg1, mut start1) = (seg, seg_start);
-            while seg1 + 2 < line.len()
-                && start1
-                    + (line[seg1 + 1][0] - line[seg1][0]).hypot(line[seg1 + 1][1] - line[seg1][1])
-                    < s1
-            {
-                start1 +=
-                    (line[seg1 + 1][0] - line[seg1][0]).hypot(line[seg1 + 1][1] - line[seg1][1]);
+            let p0 = point(seg, s0);
+            let mut seg1 = seg;
+            while seg1 < last_seg && cum[seg1 + 1] < s1 {
                 seg1 += 1;
             }
-            let p1 = point(seg1, start1, s1);
+            let p1 = point(seg1, s1);
             let (dx, dy) = (p1[0] - p0[0], p1[1] - p0[1]);
-            let len = dx.hypot(dy).max(1e-6);
+            let len = (dx * dx + dy * dy).sqrt().max(1e-6);
             let (nx, ny) = (-dy / len * HALF, dx / len * HALF);
             let start = self.pts.len();
             for q in [
@@ -359,6 +363,7 @@ impl Scene {
             }
             self.finish(view, Layer::Lanes, false, start);
         }
+        self.cum = cum;
     }
 
     /// Builds every layer of `snap` for `view`.

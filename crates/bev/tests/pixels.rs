@@ -400,3 +400,74 @@ fn direct_network_input_approximates_the_resize_path() {
     // Black background normalises to -mean/std.
     assert!((direct[0] - (-0.485 / 0.229)).abs() < 1e-5);
 }
+
+/// The route is OpenCV's thick polyline: every pixel whose centre lies within 15 px of the
+/// polyline is route, through gentle and sharp bends either way (joins without gaps), and
+/// none farther than that.
+#[test]
+fn route_covers_exactly_its_15px_neighbourhood_through_bends() {
+    let map = straight_road("broken");
+    let mut bev = faithful(&map);
+    let mut snap = snapshot(0.0, 1.75, 0.0);
+    let (mut x, mut y, mut h) = (0.0f64, 1.75f64, 0.0f64);
+    snap.route.push(Vec3::new(x, y, 0.0));
+    for i in 0..75 {
+        h += match i {
+            8..=20 => 3.0f64, // gentle left: round joins
+            26..=40 => -4.0,  // gentle right
+            50 => 25.0,       // sharp: discs
+            60 => -30.0,
+            _ => 0.0,
+        }
+        .to_radians();
+        x += 0.8 * h.cos();
+        y += 0.8 * h.sin();
+        snap.route.push(Vec3::new(x, y, 0.0));
+    }
+    let masks = bev.render_masks(&snap);
+    // Route points in canvas pixels (yaw 0: forward is up, CARLA +y is right).
+    let pts: Vec<(f64, f64)> = snap
+        .route
+        .iter()
+        .map(|p| (400.5 + 10.0 * (p.y - 1.75), 700.5 - 10.0 * p.x))
+        .collect();
+    let dist = |u: f64, v: f64| {
+        pts.windows(2)
+            .map(|w| {
+                let ((ax, ay), (bx, by)) = (w[0], w[1]);
+                let (dx, dy) = (bx - ax, by - ay);
+                let t = (((u - ax) * dx + (v - ay) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
+                (u - ax - t * dx).hypot(v - ay - t * dy)
+            })
+            .fold(f64::MAX, f64::min)
+    };
+    // Pixels around the route only (the distance test is slow in debug builds).
+    let (u0, u1) = pts
+        .iter()
+        .fold((f64::MAX, f64::MIN), |a, p| (a.0.min(p.0), a.1.max(p.0)));
+    let (v0, v1) = pts
+        .iter()
+        .fold((f64::MAX, f64::MIN), |a, p| (a.0.min(p.1), a.1.max(p.1)));
+    let cols = (u0 - 20.0).max(0.0) as usize..(u1 + 20.0).min(800.0) as usize;
+    let rows = (v0 - 20.0).max(0.0) as usize..(v1 + 20.0).min(1000.0) as usize;
+    let (mut inside, mut outside) = (0, 0);
+    for row in rows {
+        for col in cols.clone() {
+            let d = dist(col as f64 + 0.5, row as f64 + 0.5);
+            if d <= 14.7 {
+                assert!(
+                    masks.get(Layer::Route, row, col),
+                    "gap at ({row}, {col}), {d:.2} px"
+                );
+                inside += 1;
+            } else if d >= 15.3 {
+                assert!(
+                    !masks.get(Layer::Route, row, col),
+                    "spill at ({row}, {col})"
+                );
+                outside += 1;
+            }
+        }
+    }
+    assert!(inside > 15_000 && outside > 10_000, "{inside} {outside}");
+}
