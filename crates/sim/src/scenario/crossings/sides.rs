@@ -51,11 +51,11 @@ pub const WALKER: [f64; 3] = WALKER_EXTENT;
 pub const DIAMONDBACK_EXTENT: [f64; 3] = [0.82, 0.19, 0.56];
 pub const DIAMONDBACK: &str = "vehicle.diamondback.century";
 
-/// Half sizes of the blocker props the route files name (approximate CARLA bounding boxes:
-/// the prop meshes are not available here), by blueprint id; vehicles come from
-/// [`VEHICLES`]. Unknown ids get a 1 m cube.
+/// Half sizes of the blockers the route files name (approximate CARLA bounding boxes: the
+/// meshes are not available here), by blueprint id; other vehicles come from [`VEHICLES`],
+/// unknown vehicles get a mid-size car's box and unknown props a 1 m cube.
 pub fn blocker_extent(type_id: &str) -> [f64; 3] {
-    const PROPS: [(&str, [f64; 3]); 7] = [
+    const PROPS: [(&str, [f64; 3]); 9] = [
         ("static.prop.vendingmachine", [0.55, 0.45, 1.0]),
         ("static.prop.container", [1.0, 0.6, 0.7]),
         ("static.prop.advertisement", [0.25, 1.0, 1.5]),
@@ -63,12 +63,18 @@ pub fn blocker_extent(type_id: &str) -> [f64; 3] {
         ("static.prop.haybalelb", [0.7, 0.6, 0.6]),
         ("static.prop.busstoplb", [1.9, 0.8, 1.4]),
         ("static.prop.busstop", [1.9, 0.8, 1.4]),
+        // Vehicle blockers of the route files that background traffic never uses.
+        ("vehicle.mini.cooper_s", [1.91, 0.97, 0.74]),
+        ("vehicle.audi.tt", [2.09, 1.0, 0.69]),
     ];
     if let Some((_, e)) = PROPS.iter().find(|(id, _)| *id == type_id) {
         return *e;
     }
     if let Some(b) = VEHICLES.iter().find(|b| b.type_id == type_id) {
         return b.extent;
+    }
+    if type_id.starts_with("vehicle.") {
+        return [2.3, 1.0, 0.75];
     }
     [0.5, 0.5, 0.5]
 }
@@ -87,4 +93,28 @@ pub const CARS: [&str; 6] = [
 pub fn pick_car(rng: &mut ChaCha8Rng) -> (&'static str, [f64; 3]) {
     let id = CARS[rng.gen_range(0..CARS.len())];
     (id, blocker_extent(id))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_blocker_model_of_the_route_files_has_a_real_size() {
+        for id in [
+            "static.prop.container",
+            "static.prop.advertisement",
+            "static.prop.foodcart",
+            "static.prop.busstoplb",
+            "static.prop.haybalelb",
+            "static.prop.vendingmachine",
+            "vehicle.tesla.model3",
+            "vehicle.nissan.patrol_2021",
+            "vehicle.mini.cooper_s",
+            "vehicle.audi.tt",
+        ] {
+            assert_ne!(blocker_extent(id), [0.5, 0.5, 0.5], "{id}");
+        }
+        assert!(blocker_extent("vehicle.audi.tt")[0] > 2.0);
+    }
 }
