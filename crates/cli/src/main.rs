@@ -38,6 +38,8 @@ enum Command {
     Bev(cmd::bev::BevArgs),
     /// The PRIBOOT network: inspect checkpoints, predict waypoints (needs the `torch` build).
     Model(cmd::model::ModelArgs),
+    /// Train the PRIBOOT network on driving logs: checkpoints, resume, curves (`torch` build).
+    Train(cmd::train::TrainArgs),
 }
 
 fn main() -> ExitCode {
@@ -54,6 +56,7 @@ fn main() -> ExitCode {
         Command::Collect(args) => cmd::collect::run(args),
         Command::Scenarios(args) => cmd::scenarios::run(args),
         Command::Model(args) => cmd::model::run(args),
+        Command::Train(args) => cmd::train::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

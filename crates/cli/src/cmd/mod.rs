@@ -3,9 +3,12 @@ pub mod collect;
 pub mod demo;
 pub mod eval;
 pub mod import;
+#[cfg(feature = "torch")]
+pub mod learned;
 pub mod log;
 pub mod map;
 pub mod model;
 pub mod routes;
 pub mod scenarios;
 pub mod score;
+pub mod train;
