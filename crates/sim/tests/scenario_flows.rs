@@ -958,10 +958,11 @@ fn every_type_is_claimed_and_bad_parameters_are_errors() {
     .is_none());
 }
 
-/// The Autopilot (CARLA's BasicAgent) on the real Bench2Drive left turns into a flow: it
-/// only brakes for vehicles in its own lane ahead, so it turns across the oncoming flow
-/// instead of waiting for a gap; the flow's collision (or the scenario timeout when it
-/// stalls) is what the route score pays for.
+/// The Autopilot (CARLA's BasicAgent) on the real Bench2Drive left turns into a flow and
+/// highway merges (four world seeds each): it only brakes for vehicles in its own lane
+/// ahead, so now and then it turns or merges into a flow car instead of waiting for a gap;
+/// that collision (and, on Town06 26394 seed 0, the 240 s ScenarioTimeout of the stalled
+/// merge that follows) is what the route score pays for.
 #[test]
 fn autopilot_turns_across_the_flow_and_is_scored() {
     use priboot_agents::Autopilot;
@@ -971,6 +972,8 @@ fn autopilot_turns_across_the_flow_and_is_scored() {
         ("28099", "SignalizedJunctionLeftTurnEnterFlow"),
         ("28087", "NonSignalizedJunctionLeftTurnEnterFlow"),
         ("28093", "NonSignalizedJunctionLeftTurnEnterFlow"),
+        ("26394", "MergerIntoSlowTrafficV2"),
+        ("26401", "MergerIntoSlowTrafficV2"),
     ]
     .into_iter()
     .flat_map(|x| (0..4u64).map(move |seed| (x.0, x.1, seed)))
@@ -1013,8 +1016,12 @@ fn autopilot_turns_across_the_flow_and_is_scored() {
     }
     // Somewhere it hits the flow or stalls until the timeout, and that costs score.
     assert!(
-        results.iter().any(|&(c, to, s)| (c > 0 || to) && s < 100.0),
-        "{results:?}"
+        results.iter().any(|&(c, to, s)| c > 0 && !to && s < 100.0),
+        "no scored collision: {results:?}"
+    );
+    assert!(
+        results.iter().any(|&(_, to, s)| to && s < 100.0),
+        "no scored scenario timeout: {results:?}"
     );
 }
 
