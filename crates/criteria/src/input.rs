@@ -32,6 +32,9 @@ pub enum LightState {
 pub enum ScenarioHook {
     /// `AC_SwitchWrongDirectionTest`: false while the ego must use the opposite lane.
     SwitchWrongDirectionTest(bool),
+    /// `AC_SwitchOutsideRouteLanesTest`: false while the ego must leave a parking spot
+    /// (`ParkingExit`): the outside-lanes part of OutsideRouteLanesTest is not judged.
+    SwitchOutsideRouteLanesTest(bool),
     /// `AC_SwitchActorBlockedTest`: false while a `ScenarioTimeout` runs (ignored by the
     /// PRIBOOT preset, where every message re-activates the test).
     SwitchActorBlockedTest(bool),

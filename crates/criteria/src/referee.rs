@@ -296,10 +296,12 @@ impl<N: RoadNetwork> RouteCriteria<N> {
 
         // Scenario hooks (blackboard messages: the last one of a tick wins).
         let mut wrong_dir_switch = None;
+        let mut outside_switch = None;
         let mut blocked_switch = None;
         for hook in input.hooks {
             match *hook {
                 ScenarioHook::SwitchWrongDirectionTest(v) => wrong_dir_switch = Some(v),
+                ScenarioHook::SwitchOutsideRouteLanesTest(v) => outside_switch = Some(v),
                 ScenarioHook::SwitchActorBlockedTest(v) => blocked_switch = Some(v),
                 ScenarioHook::YieldTestStart { scenario } => {
                     if !self.yields.iter().any(|y| y.scenario == scenario) {
@@ -383,6 +385,9 @@ impl<N: RoadNetwork> RouteCriteria<N> {
 
         // The route criteria, in the Leaderboard's order.
         let completed = self.rc.update(&self.route, &loc);
+        if let Some(v) = outside_switch {
+            self.outside.set_outside_lanes_active(v);
+        }
         let created = self.outside.update(
             &self.route,
             &loc,

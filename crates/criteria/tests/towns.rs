@@ -587,3 +587,46 @@ fn town01_driving_in_the_opposite_lane_is_counted() {
         );
     }
 }
+
+/// Leaving the road to the right counts as outside the route lanes, unless a scenario
+/// (ParkingExit) switched that part of the test off.
+#[test]
+fn town01_leaving_the_road_is_counted_unless_switched_off() {
+    let map = town("Town01");
+    let route = route_through(map, &town01_start(map), 0.0, 300.0);
+    let (from, to) = (100.0, 140.0);
+    let mut got_m = Vec::new();
+    for switch in [None, Some(false)] {
+        let mut r = RouteCriteria::new(map, &route, CriteriaConfig::LB20).unwrap();
+        let hooks: Vec<ScenarioHook> = switch
+            .map(ScenarioHook::SwitchOutsideRouteLanesTest)
+            .into_iter()
+            .collect();
+        let (mut t, mut s) = (0.0, 0.0);
+        let mut first = true;
+        loop {
+            t += 0.05;
+            s += 0.4;
+            let mut pose = pose_at(&route, s);
+            if (from..to).contains(&s) {
+                // 8 m to the driver's right (right of travel = (-sin, cos)): off the road.
+                let (sy, cy) = pose.rotation.yaw.to_radians().sin_cos();
+                pose.location.x -= 8.0 * sy;
+                pose.location.y += 8.0 * cy;
+            }
+            let f = pose.forward();
+            let mut input = TickInput::ego(t, pose, Location::new(8.0 * f.x, 8.0 * f.y, 0.0));
+            if first {
+                input.hooks = &hooks;
+                first = false;
+            }
+            if r.tick(&input).ended.is_some() {
+                break;
+            }
+            assert!(t < 100.0);
+        }
+        got_m.push(r.outside_route_lanes().map(|(m, _)| m).unwrap_or(0.0));
+    }
+    assert!(got_m[0] > 20.0, "judged: {} m outside", got_m[0]);
+    assert_eq!(got_m[1], 0.0, "switched off");
+}

@@ -740,6 +740,13 @@ fn parking_exit_town04_ego_starts_between_two_parked_cars_and_autopilot_pulls_ou
         run.record.infractions
     );
     assert!(run.record.scores.score_penalty < 1.0);
+    // Leaving the parking lane is not judged as outside the route lanes (LB2.0 switches
+    // that test off until front_vehicle_distance + 15 m).
+    assert!(
+        run.record.infractions.outside_route_lanes.is_empty(),
+        "{:?}",
+        run.record.infractions.outside_route_lanes
+    );
 }
 
 // ---------------------------------------------------------------- YieldToEmergencyVehicle

@@ -25,6 +25,8 @@ pub struct OutsideRouteLanesTest {
     total_distance: f64,
     wrong_distance: f64,
     wrong_direction_active: bool,
+    /// False while a scenario suspends the outside-lanes judgement (ParkingExit).
+    outside_lanes_judged: bool,
     /// (metres, percentage) once the event exists.
     event: Option<(f64, f64)>,
 }
@@ -40,6 +42,7 @@ impl Default for OutsideRouteLanesTest {
             total_distance: 0.0,
             wrong_distance: 0.0,
             wrong_direction_active: true,
+            outside_lanes_judged: true,
             event: None,
         }
     }
@@ -64,7 +67,8 @@ impl OutsideRouteLanesTest {
         if let Some(active) = switch {
             self.wrong_direction_active = active;
         }
-        self.outside_lane_active = is_outside_driving_lanes(loc, driving, parking);
+        self.outside_lane_active =
+            self.outside_lanes_judged && is_outside_driving_lanes(loc, driving, parking);
         if let Some(wp) = driving {
             self.update_wrong_lane(wp, ego_yaw_deg);
         }
@@ -117,6 +121,11 @@ impl OutsideRouteLanesTest {
         }
         self.last_road_lane = Some(key);
         self.last_ego_waypoint = Some(*wp);
+    }
+
+    /// `AC_SwitchOutsideRouteLanesTest`: whether being outside the lanes is judged.
+    pub fn set_outside_lanes_active(&mut self, judged: bool) {
+        self.outside_lanes_judged = judged;
     }
 
     /// Outside the lanes, or (while not suspended) in a wrong-direction lane, this tick.

@@ -229,6 +229,12 @@ impl Scenario for ParkingExit {
             }
             d -= self.flow_distance_m;
         }
+        // LB2.0 pauses the outside-lanes judgement while the ego leaves the parking lane
+        // (until front_vehicle_distance + 15 m): it starts off the driving lanes.
+        ctx.hooks
+            .push(priboot_criteria::ScenarioHook::SwitchOutsideRouteLanesTest(
+                false,
+            ));
         Ok(())
     }
 
@@ -312,6 +318,10 @@ impl Scenario for ParkingExit {
     }
 
     fn cleanup(&mut self, ctx: &mut ScenarioCtx<'_>) {
+        ctx.hooks
+            .push(priboot_criteria::ScenarioHook::SwitchOutsideRouteLanesTest(
+                true,
+            ));
         // Parked cars and the side car go; the flow stays on as background traffic.
         for id in self.parked.drain(..).chain(self.side_car.take()) {
             ctx.world.remove_actor(id);
