@@ -127,9 +127,40 @@ impl CoverageAccumulator {
             if p[0] + q[0] >= 2.0 * w {
                 continue; // the part right of the grid
             }
+            if p[0] + q[0] <= 0.0 {
+                self.add_left(p[1], q[1], sign); // the part left of the grid
+                continue;
+            }
             let p = [p[0].clamp(0.0, w), p[1]];
             let q = [q[0].clamp(0.0, w), q[1]];
             self.add_line(p, q, sign);
+        }
+    }
+
+    /// An edge left of the grid, from y `p` to `q`: as the edge along x = 0 it clamps to,
+    /// each row's share goes to its first cell (where the running sum starts).
+    fn add_left(&mut self, p: f32, q: f32, sign: f32) {
+        let (dir, p, q) = if p < q { (sign, p, q) } else { (-sign, q, p) };
+        let rows = self.rows_f;
+        if !(q > 0.0 && p < rows && p < q) {
+            return;
+        }
+        let (y_top, y_bot) = (p.max(0.0), q.min(rows));
+        let (r0, r1) = (y_top as i32, ceil_i32(y_bot));
+        if r0 >= r1 {
+            return;
+        }
+        let (r0, r1) = (r0 as usize, r1 as usize);
+        self.r0 = self.r0.min(r0);
+        self.r1 = self.r1.max(r1);
+        let stride = self.stride;
+        let mut ya = y_top;
+        let mut row_end = r0 as f32 + 1.0;
+        for (row, dirty) in (r0..r1).zip(&mut self.dirty[r0..r1]) {
+            let yb = row_end.min(y_bot);
+            self.acc[row * stride] += (yb - ya) * dir;
+            *dirty |= 1;
+            (ya, row_end) = (yb, row_end + 1.0);
         }
     }
 
