@@ -515,6 +515,54 @@ fn accident_police_lights_and_a_car_queues_behind_it() {
 }
 
 #[test]
+fn accident_start_leaves_space_in_front_of_the_ego() {
+    let ctx = town("Town01");
+    let wp = two_way_spot(&ctx.map, 120.0);
+    let cfg = config(
+        "Accident",
+        &wp,
+        vec![param("distance", ParamValue::Integer(40))],
+    );
+    let dense = route_through(&ctx, &wp, 30.0, 150.0);
+    let mut h = Harness::new(&ctx, &dense, &[cfg]);
+    let s_trig = h.route_s(&wp.location());
+    h.wait(s_trig - 25.0, 0.1);
+    // A background car between the ego and the accident, and one on the opposite lane.
+    let ahead = support::ahead(&ctx.map, &wp, 15.0).unwrap();
+    let opposite = ctx.map.left_lane(&ahead).unwrap();
+    let mut ids = Vec::new();
+    for w in [ahead, opposite] {
+        let (path, d) = support::lane_position(h.world.graph(), &w).unwrap();
+        let id = h
+            .world
+            .spawn_scenario_vehicle(
+                "vehicle.audi.a2",
+                path,
+                d,
+                0.0,
+                Vec::new(),
+                VehicleScript::new(900),
+            )
+            .unwrap();
+        h.world.release_vehicle(id); // background traffic now
+        ids.push(id);
+    }
+    h.wait(s_trig - 25.0, 1.0);
+    assert!(ids.iter().all(|&id| h.world.vehicle(id).is_some()));
+    assert!(h.manager.outcomes()[0].triggered_s.is_none());
+    h.ride(s_trig - 3.0, 5.0, 1.0);
+    assert!(h.manager.outcomes()[0].triggered_s.is_some());
+    assert!(
+        h.world.vehicle(ids[0]).is_none(),
+        "the car in front was left there"
+    );
+    assert!(
+        h.world.vehicle(ids[1]).is_some(),
+        "the oncoming car was removed"
+    );
+}
+
+#[test]
 fn accident_two_ways_switches_the_wrong_direction_test_and_runs_an_opposite_flow() {
     let ctx = town("Town01");
     let wp = two_way_spot(&ctx.map, 130.0);

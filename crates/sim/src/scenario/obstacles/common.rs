@@ -228,3 +228,39 @@ pub fn ego_distance_to(ctx: &ScenarioCtx<'_>, wp: &Waypoint) -> f64 {
     let l = wp.location();
     super::super::support::ego_distance(ctx, l.x, l.y)
 }
+
+/// `LeaveSpaceInFront(space)` at the scenario start: background vehicles on the ego's route
+/// within `space_m` ahead of it (centre within 2 m of a route point, heading within 45° of
+/// the route) are removed, so that the ego, not a queue of traffic, meets the obstacle.
+/// Returns how many were removed.
+pub fn leave_space_in_front(ctx: &mut ScenarioCtx<'_>, space_m: f64) -> usize {
+    let route = ctx.route;
+    let start = ctx.route_index.min(route.len().saturating_sub(1));
+    let mut pts: Vec<[f64; 3]> = Vec::new();
+    let mut along = 0.0;
+    for w in route[start..].windows(2) {
+        let (a, b) = (w[0].location(), w[1].location());
+        pts.push([a.x, a.y, w[0].waypoint.transform.rotation.yaw]);
+        along += a.distance_2d(&b);
+        if along > space_m {
+            break;
+        }
+    }
+    let doomed: Vec<u64> = ctx
+        .world
+        .vehicles()
+        .iter()
+        .filter(|v| v.script.is_none())
+        .filter(|v| {
+            pts.iter().any(|p| {
+                (v.pose[0] - p[0]).hypot(v.pose[1] - p[1]) < 2.0
+                    && crate::lanes::angle_diff_deg(v.pose[3], p[2]).abs() < 45.0
+            })
+        })
+        .map(|v| v.id)
+        .collect();
+    for &id in &doomed {
+        ctx.world.remove_actor(id);
+    }
+    doomed.len()
+}

@@ -79,6 +79,8 @@ pub struct VehicleOpensDoor {
     end: priboot_map::Transform,
     opened_at: Option<f64>,
     behaviour: Option<Behaviour>,
+    /// `LeaveSpaceInFront` done.
+    space_left: bool,
 }
 
 impl VehicleOpensDoor {
@@ -92,6 +94,7 @@ impl VehicleOpensDoor {
             end: priboot_map::Transform::default(),
             opened_at: None,
             behaviour: None,
+            space_left: false,
         }
     }
 
@@ -154,6 +157,10 @@ impl Scenario for VehicleOpensDoor {
     }
 
     fn tick(&mut self, ctx: &mut ScenarioCtx<'_>) -> Status {
+        if !self.space_left {
+            self.space_left = true;
+            super::common::leave_space_in_front(ctx, self.p.distance_m + 20.0);
+        }
         let Some(front) = self.front else {
             return Status::Done;
         };

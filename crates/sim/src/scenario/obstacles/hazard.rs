@@ -94,6 +94,8 @@ pub struct HazardAtSideLane {
     flow: Option<ActorFlow>,
     /// Opposite lane source for the TwoWays flow.
     flow_source: Option<priboot_map::Waypoint>,
+    /// `LeaveSpaceInFront` done.
+    space_left: bool,
 }
 
 impl HazardAtSideLane {
@@ -106,6 +108,7 @@ impl HazardAtSideLane {
             last_ego: [0.0; 2],
             flow: None,
             flow_source: None,
+            space_left: false,
         }
     }
 
@@ -190,6 +193,10 @@ impl Scenario for HazardAtSideLane {
     }
 
     fn tick(&mut self, ctx: &mut ScenarioCtx<'_>) -> Status {
+        if !self.space_left {
+            self.space_left = true;
+            super::common::leave_space_in_front(ctx, self.p.distance_m + SPACING_M + 20.0);
+        }
         // Bicycles: ride, then brake at the end of their drive.
         for b in &mut self.bikes {
             let Some(v) = ctx.world.vehicle(b.id) else {

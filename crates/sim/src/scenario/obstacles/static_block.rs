@@ -6,8 +6,8 @@
 use super::super::support::{param_f64, param_interval, param_side, trigger_waypoint, Side};
 use super::super::{Scenario, ScenarioCtx, ScenarioError, Status};
 use super::common::{
-    displaced, lights, local_pose, move_forward, next_or_err, prop_extent, random_car,
-    side_prop_pose, vehicle_extent,
+    displaced, leave_space_in_front, lights, local_pose, move_forward, next_or_err, prop_extent,
+    random_car, side_prop_pose, vehicle_extent,
 };
 use super::phases::{opposite_lane, Behaviour, OppositeFlowSpec};
 use priboot_map::Waypoint;
@@ -90,6 +90,8 @@ pub struct StaticBlock {
     /// Lane path and arc-length span the obstacle closes (construction: kept free of
     /// background traffic, as `RemoveRoadLane`).
     closed: Option<(u32, f64, f64)>,
+    /// `LeaveSpaceInFront` done.
+    space_left: bool,
 }
 
 impl StaticBlock {
@@ -98,6 +100,7 @@ impl StaticBlock {
             p,
             behaviour: None,
             closed: None,
+            space_left: false,
         }
     }
 
@@ -287,6 +290,18 @@ impl Scenario for StaticBlock {
 
     fn tick(&mut self, ctx: &mut ScenarioCtx<'_>) -> Status {
         self.keep_lane_closed(ctx);
+        if !self.space_left {
+            self.space_left = true;
+            // Construction closes its lane instead (`RemoveRoadLane`).
+            let space = match self.p.kind {
+                Kind::Accident => self.p.distance_m + FIRST_DISTANCE_M + SECOND_DISTANCE_M + 20.0,
+                Kind::Parked => self.p.distance_m + 20.0,
+                Kind::Construction => 0.0,
+            };
+            if space > 0.0 {
+                leave_space_in_front(ctx, space);
+            }
+        }
         match self.behaviour.as_mut() {
             Some(b) => b.tick(ctx),
             None => Status::Done,
