@@ -499,6 +499,20 @@ fn accident_police_lights_and_a_car_queues_behind_it() {
     // Special1 | Special2 | Position.
     assert_eq!(police[0].light_state & 0x301, 0x301);
     assert_eq!(type_count(&h, "static.prop.warningaccident"), 1);
+    // The warning sign stands beside the road, right of the ego lane's outer edge, at the
+    // trigger point.
+    let sign = h
+        .owned_by(0)
+        .into_iter()
+        .find(|a| a.type_id == "static.prop.warningaccident")
+        .unwrap()
+        .pose;
+    let t = wp.transform;
+    let (sn, cs) = t.rotation.yaw.to_radians().sin_cos();
+    let (dx, dy) = (sign[0] - t.location.x, sign[1] - t.location.y);
+    let (along, right) = (cs * dx + sn * dy, -sn * dx + cs * dy);
+    assert!(along.abs() < 1.0, "{along}");
+    assert!(right > wp.lane_width / 2.0 && right < 8.0, "{right}");
     // Offset towards `direction` (right): 0.6 × lane_width / 2 right of the lane centre.
     let p = police[0].pose;
     let lp = h
