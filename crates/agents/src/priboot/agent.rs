@@ -135,6 +135,7 @@ impl<P: WaypointPolicy> PribootAgent<P> {
 
     /// One tick of the rules on already extracted inputs.
     pub fn step_with(&mut self, input: &StepInputs<'_>) -> Control {
+        let started = Instant::now();
         let cfg = self.cfg;
         let v = input.speed_mps;
         // 2–3: hazards, brake distances and slow-down bands.
@@ -144,7 +145,6 @@ impl<P: WaypointPolicy> PribootAgent<P> {
         let t0 = Instant::now();
         let predicted = self.predict(input);
         let policy_ms = t0.elapsed().as_secs_f64() * 1e3;
-        let t1 = Instant::now();
         let (net_wps, net_speed, failed) = match predicted {
             Ok(o) => (
                 o.waypoints.map(|p| [p[0] as f64, p[1] as f64]),
@@ -263,7 +263,8 @@ impl<P: WaypointPolicy> PribootAgent<P> {
             creeping: is_stuck,
             control,
             policy_ms,
-            control_ms: t1.elapsed().as_secs_f64() * 1e3,
+            // Heuristics, light test and controller: the step without the policy.
+            control_ms: started.elapsed().as_secs_f64() * 1e3 - policy_ms,
         };
         if cfg.keep_log {
             self.log.push(rec.clone());

@@ -69,7 +69,8 @@ pub struct StepDebug {
     pub stuck_ticks: u32,
     pub creeping: bool,
     pub control: Control,
-    /// Wall time of the policy and of the rest of the step, milliseconds (not deterministic).
+    /// Wall time of the policy and of the rest of `step_with` (heuristics, controller),
+    /// milliseconds; not deterministic. (`run_step`'s light-zone lookup runs before it.)
     pub policy_ms: f64,
     pub control_ms: f64,
 }

@@ -87,3 +87,79 @@ fn disc(img: &mut RgbImage, row: f64, col: f64, r: f64, color: [u8; 3]) {
         }
     }
 }
+
+/// Draws the records on replay frames kept every `every` ticks from tick 0 (the runner's
+/// `gif_every`): frame k shows the tick-`k·every` record. Frames without one are left as
+/// they are.
+pub fn draw_on_frames(frames: &mut [RgbImage], log: &[StepDebug], every: u64) {
+    if every == 0 {
+        return;
+    }
+    for (k, img) in frames.iter_mut().enumerate() {
+        let tick = k as u64 * every;
+        if let Some(rec) = log.iter().find(|r| r.tick == tick) {
+            draw_step(img, rec);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::priboot::hazard::HazardDistances;
+    use priboot_sim::Control;
+
+    fn record(rule: Rule) -> StepDebug {
+        let w = [[2.0, 0.0], [4.0, 0.0], [6.0, 1.0], [8.0, 2.0]];
+        StepDebug {
+            tick: 0,
+            measurements: [0.0; 11],
+            network_waypoints: w,
+            network_speed: 0.0,
+            waypoints: w,
+            aim: [3.0, 0.0],
+            desired_speed_mps: 5.0,
+            speed_mps: 4.0,
+            rule,
+            hazards: HazardDistances::default(),
+            slow_down_multiplier: 1.0,
+            light: None,
+            stuck_ticks: 0,
+            creeping: false,
+            control: Control::default(),
+            policy_ms: 0.0,
+            control_ms: 0.0,
+        }
+    }
+
+    #[test]
+    fn draws_aim_waypoints_and_the_rule_bar() {
+        let mut img = RgbImage::new(FULL_COLS, FULL_ROWS);
+        draw_step(&mut img, &record(Rule::Light(LightColor::Red)));
+        // Aim 3 m ahead: row 700 − 30, col 400.
+        assert_eq!(img.pixel(670, 400), [255, 255, 0]);
+        // Waypoint 4 at (8, 2): row 620, col 420.
+        assert_eq!(img.pixel(620, 420), [255, 255, 255]);
+        // Bar: half the width at 5 m/s, red for the red-light rule.
+        assert_eq!(img.pixel(0, 10), [255, 0, 0]);
+        assert_eq!(img.pixel(0, 390), [255, 0, 0]);
+        assert_eq!(img.pixel(0, 410), [0, 0, 0]);
+        // Behind the ego nothing is drawn.
+        assert_eq!(img.pixel(800, 400), [0, 0, 0]);
+    }
+
+    #[test]
+    fn frames_get_the_record_of_their_tick() {
+        let mut frames = vec![RgbImage::new(80, 100); 3];
+        let log: Vec<StepDebug> = (0..25)
+            .map(|t| StepDebug {
+                tick: t,
+                ..record(if t == 10 { Rule::Creep } else { Rule::Drive })
+            })
+            .collect();
+        draw_on_frames(&mut frames, &log, 10);
+        assert_eq!(frames[0].pixel(0, 0), rule_color(Rule::Drive));
+        assert_eq!(frames[1].pixel(0, 0), rule_color(Rule::Creep));
+        assert_eq!(frames[2].pixel(0, 0), rule_color(Rule::Drive));
+    }
+}
