@@ -619,12 +619,49 @@ fn two_ways_run(
     // Stand 10 m behind the obstacle start (near it) for 12 s: wait 5 s, then the flow.
     let hold = s_trig + obstacle_end_m - 26.0;
     h.ride(s, 5.0, ((hold - s) / 5.0).max(0.0));
-    h.wait(hold, 12.0);
+    let mut waited = 0.0;
+    while h.switches().is_empty() && waited < 12.0 {
+        h.wait(hold, 0.05);
+        waited += 0.05;
+    }
     assert_eq!(
         h.switches(),
         vec![false],
         "wrong-direction test not switched off"
     );
+    // Not before the 5 s idle that follows the ego coming near (at or after the trigger).
+    let switch_s = h
+        .hooks
+        .iter()
+        .find(|(_, k)| matches!(k, ScenarioHook::SwitchWrongDirectionTest(false)))
+        .map(|(t, _)| *t as f64 * 0.05)
+        .unwrap();
+    let trig_s = h.manager.outcomes()[0].triggered_s.unwrap();
+    assert!(switch_s - trig_s >= 5.0 - 1e-6, "{switch_s} vs {trig_s}");
+    // The flow has the opposite lane to itself: a background car appearing on it beyond
+    // the ego's near sight is removed.
+    let end = support::ahead(&ctx.map, trigger, obstacle_end_m).unwrap();
+    let opp = ctx.map.left_lane(&end).unwrap();
+    let up = support::behind(&ctx.map, &opp, 20.0).unwrap();
+    let (path, d) = support::lane_position(h.world.graph(), &up).unwrap();
+    let intruder = h
+        .world
+        .spawn_scenario_vehicle(
+            "vehicle.audi.a2",
+            path,
+            d,
+            0.0,
+            Vec::new(),
+            VehicleScript::new(900),
+        )
+        .unwrap();
+    h.world.release_vehicle(intruder);
+    h.wait(hold, 0.1);
+    assert!(
+        h.world.vehicle(intruder).is_none(),
+        "background car kept on the flow lane"
+    );
+    h.wait(hold, 7.0);
     let ego_yaw = h.world.ego().yaw_deg;
     let oncoming: Vec<_> = h
         .world

@@ -1,7 +1,9 @@
 //! A stream of scenario cars along one lane, from a source to a sink (scenario_runner's
 //! `OppositeActorFlow` / `InvadingActorFlow`): a new car leaves the source once the previous
 //! one is `gap` metres away (gap drawn from an interval), cars drive through the traffic
-//! model with a fixed plan and are removed at the sink.
+//! model with a fixed plan and are removed at the sink. While it runs the flow has its lane
+//! to itself (`ChangeOppositeBehavior(active=False)`): background cars on its lanes are
+//! removed once they are out of the ego's near sight.
 
 use super::super::{ScenarioCtx, ScenarioError};
 use super::common::{lane_run, random_car, LaneRun};
@@ -26,6 +28,9 @@ pub struct ActorFlow {
     /// Cars spawned so far.
     pub spawned: usize,
 }
+
+/// Background cars on the flow's lanes nearer than this to the ego are left alone, metres.
+const KEEP_NEAR_EGO_M: f64 = 30.0;
 
 impl ActorFlow {
     /// A flow along the lane of `source` (in that lane's own direction) for `length_m`.
@@ -53,6 +58,24 @@ impl ActorFlow {
         })
     }
 
+    /// Removes background cars from the flow's lanes (out of the ego's near sight).
+    fn clear_background(&self, ctx: &mut ScenarioCtx<'_>) {
+        let (ex, ey) = (ctx.world.ego().x, ctx.world.ego().y);
+        let run = &self.run;
+        let doomed: Vec<u64> = ctx
+            .world
+            .vehicles()
+            .iter()
+            .filter(|v| v.script.is_none())
+            .filter(|v| v.path == run.path || run.plan.contains(&v.path))
+            .filter(|v| (v.pose[0] - ex).hypot(v.pose[1] - ey) > KEEP_NEAR_EGO_M)
+            .map(|v| v.id)
+            .collect();
+        for id in doomed {
+            ctx.world.remove_actor(id);
+        }
+    }
+
     /// Spawns, and removes the cars that reached the sink.
     pub fn tick(&mut self, ctx: &mut ScenarioCtx<'_>) {
         let (end_path, end_d) = (self.run.end_path, self.run.end_d);
@@ -68,6 +91,7 @@ impl ActorFlow {
         for id in gone {
             ctx.world.remove_actor(id);
         }
+        self.clear_background(ctx);
         let clear = match self.last.and_then(|id| ctx.world.vehicle(id)) {
             None => true,
             Some(v) => {
