@@ -34,6 +34,8 @@ enum Command {
     Collect(cmd::collect::CollectArgs),
     /// The Leaderboard 2.0 scenario library: list the types, show a clip of one instance.
     Scenarios(cmd::scenarios::ScenariosArgs),
+    /// Training samples from driving logs: summary of a dataset, one sample drawn (augmented).
+    Dataset(cmd::dataset::DatasetArgs),
     /// Render PRIBOOT's bird's-eye view at a pose on a map.
     Bev(cmd::bev::BevArgs),
     /// The PRIBOOT network: inspect checkpoints, predict waypoints (needs the `torch` build).
@@ -55,6 +57,7 @@ fn main() -> ExitCode {
         Command::Eval(args) => cmd::eval::run(args),
         Command::Collect(args) => cmd::collect::run(args),
         Command::Scenarios(args) => cmd::scenarios::run(args),
+        Command::Dataset(args) => cmd::dataset::run(args),
         Command::Model(args) => cmd::model::run(args),
         Command::Train(args) => cmd::train::run(args),
     };

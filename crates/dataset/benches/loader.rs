@@ -38,18 +38,40 @@ fn cpu_s() -> f64 {
     (tick(11) + tick(12)) / 100.0
 }
 
+/// This thread's CPU seconds (`/proc/thread-self/schedstat`, nanoseconds on a CPU).
+fn thread_cpu_s() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| {
+            s.split_whitespace()
+                .next()
+                .and_then(|v| v.parse::<f64>().ok())
+        })
+        .unwrap_or(0.0)
+        / 1e9
+}
+
 fn write_logs(map: &Map, dir: &Path, actors: usize) -> Vec<PathBuf> {
     let starts = demo::junction_approaches(map);
     (0..LOGS)
         .map(|i| {
             let start = starts[(3 + 17 * i) % starts.len()];
-            let route_pts = demo::follow_lane(map, &start, (FRAMES as f64 * SPEED_MPS / 20.0) as usize + 250);
+            let route_pts = demo::follow_lane(
+                map,
+                &start,
+                (FRAMES as f64 * SPEED_MPS / 20.0) as usize + 250,
+            );
             let base = demo::scene(map, &start, actors);
             let mut h = LogHeader::new("Town10HD", "bench");
             h.route_id = i.to_string();
             h.route = route_pts
                 .iter()
-                .map(|p| RoutePoint { x: p.x, y: p.y, z: p.z, option: RoadOption::LaneFollow.value() })
+                .map(|p| RoutePoint {
+                    x: p.x,
+                    y: p.y,
+                    z: p.z,
+                    option: RoadOption::LaneFollow.value(),
+                })
                 .collect();
             let path = dir.join(format!("bench_{i}.pdl"));
             let mut w = DriveLogWriter::create(&path, &h).expect("create log");
@@ -60,7 +82,12 @@ fn write_logs(map: &Map, dir: &Path, actors: usize) -> Vec<PathBuf> {
                 let (j, t) = (s.floor() as usize, s.fract());
                 let (a, b) = (route_pts[j], route_pts[j + 1]);
                 let yaw = (b.y - a.y).atan2(b.x - a.x).to_degrees();
-                let ego = Pose { location: Vec3::new(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y), a.z), yaw_deg: yaw, pitch_deg: 0.0, roll_deg: 0.0 };
+                let ego = Pose {
+                    location: Vec3::new(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y), a.z),
+                    yaw_deg: yaw,
+                    pitch_deg: 0.0,
+                    roll_deg: 0.0,
+                };
                 let mut snap = base.clone();
                 snap.frame = k as u64;
                 snap.time_s = k as f64 / 20.0;
@@ -90,7 +117,10 @@ fn write_logs(map: &Map, dir: &Path, actors: usize) -> Vec<PathBuf> {
                 let (tx, ty) = ego.to_local_2d(tp.x, tp.y);
                 let frame = DriveFrame {
                     snapshot: snap,
-                    control: Control { throttle: 0.5, ..Control::default() },
+                    control: Control {
+                        throttle: 0.5,
+                        ..Control::default()
+                    },
                     measurements: Measurements {
                         speed_mps: SPEED_MPS,
                         speed_limit_kmh: Some(30.0),
@@ -112,7 +142,10 @@ fn epoch_rate(loader: &Loader, epoch: u64) -> (usize, f64, f64) {
     let (t0, c0) = (Instant::now(), cpu_s());
     let mut n = 0;
     for b in loader.epoch(epoch) {
-        n += b.expect("batch").len;
+        let b = b.expect("batch");
+        n += b.len;
+        // As a training loop would after copying the batch into tensors.
+        loader.recycle(b);
     }
     (n, t0.elapsed().as_secs_f64(), cpu_s() - c0)
 }
@@ -122,15 +155,25 @@ fn main() {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     println!("dataset loader bench: {LOGS} logs x {FRAMES} frames (Town10HD), {cores} cores");
     for actors in [30usize, 100] {
-        let dir = std::env::temp_dir().join(format!("priboot-dataset-bench-{}-{actors}", std::process::id()));
+        let dir = std::env::temp_dir().join(format!(
+            "priboot-dataset-bench-{}-{actors}",
+            std::process::id()
+        ));
         std::fs::create_dir_all(&dir).expect("temp dir");
         let files = write_logs(&map, &dir, actors);
-        let bytes: u64 = files.iter().map(|f| std::fs::metadata(f).map_or(0, |m| m.len())).sum();
+        let bytes: u64 = files
+            .iter()
+            .map(|f| std::fs::metadata(f).map_or(0, |m| m.len()))
+            .sum();
 
         // Reading alone, for the share decoding takes.
-        let t0 = Instant::now();
-        let frames = DriveLogReader::open(&files[0]).expect("open").read_all().expect("read").len();
-        let decode_fps = frames as f64 / t0.elapsed().as_secs_f64();
+        let c0 = thread_cpu_s();
+        let mut frames = 0usize;
+        for f in DriveLogReader::open(&files[0]).expect("open") {
+            std::hint::black_box(f.expect("frame"));
+            frames += 1;
+        }
+        let decode_fps = frames as f64 / (thread_cpu_s() - c0);
 
         let (t0, c0) = (Instant::now(), cpu_s());
         let ds = Dataset::open(&dir).expect("open dataset");
@@ -138,7 +181,7 @@ fn main() {
         let mut maps = Maps::new();
         maps.insert("Town10HD", Arc::clone(&map));
         println!(
-            "\n{actors} actors: {} samples, {:.0} B/frame; index at open {:.2} s wall ({:.2} s CPU, {:.0} frames/s of CPU); decode alone {:.0} frames/s (one thread)",
+            "\n{actors} actors: {} samples, {:.0} B/frame; index at open {:.2} s wall ({:.2} s CPU, {:.0} frames/s of CPU); decode alone {:.0} frames per CPU-second (one thread)",
             ds.len(),
             bytes as f64 / (LOGS * FRAMES) as f64,
             open_s,
@@ -146,7 +189,32 @@ fn main() {
             (LOGS * FRAMES) as f64 / open_cpu.max(1e-9),
             decode_fps
         );
-        for (label, input) in [("RGB 3x224x224", BevInput::Rgb), ("masks 14x224x224", BevInput::Masks)] {
+        // Drawing alone (decoded snapshots, no shift), for the share the BEV takes.
+        {
+            let loader = Loader::new(&ds, &mut maps, LoaderConfig::validation(64)).expect("loader");
+            let snaps: Vec<_> = DriveLogReader::open(&files[0])
+                .expect("open")
+                .read_all()
+                .expect("read");
+            let mut r = loader.renderer();
+            let mut buf = vec![0f32; 3 * 224 * 224];
+            for f in snaps.iter().take(20) {
+                r.draw("Town10HD", &f.snapshot, BevInput::Rgb, &mut buf);
+            }
+            let c0 = thread_cpu_s();
+            for f in &snaps {
+                r.draw("Town10HD", &f.snapshot, BevInput::Rgb, &mut buf);
+            }
+            println!(
+                "  BEV drawing alone (RGB 224, one thread): {:.3} ms CPU/frame; decoding alone: {:.3} ms CPU/frame",
+                (thread_cpu_s() - c0) / snaps.len() as f64 * 1e3,
+                1e3 / decode_fps
+            );
+        }
+        for (label, input) in [
+            ("RGB 3x224x224", BevInput::Rgb),
+            ("masks 14x224x224", BevInput::Masks),
+        ] {
             for threads in [1usize, 2] {
                 if input == BevInput::Masks && threads == 2 {
                     continue;

@@ -212,13 +212,12 @@ pub fn index_log(path: &Path, keep_damaged: bool) -> Result<LogIndex> {
         }
         blocks.last_mut().expect("pushed above").frames += 1;
         let m = &f.measurements;
-        let command = RoadCommand::from_road_option(m.command).ok_or_else(|| {
-            DatasetError::Frame {
+        let command =
+            RoadCommand::from_road_option(m.command).ok_or_else(|| DatasetError::Frame {
                 file: name.clone(),
                 frame: pos as u64,
                 detail: format!("command {} is not a RoadOption value (-1, 1..6)", m.command),
-            }
-        })?;
+            })?;
         let route_start = find_route_start(&header.route, &f, hint);
         if let Some(s) = route_start {
             hint = s as usize;

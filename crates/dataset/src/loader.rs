@@ -107,6 +107,24 @@ pub struct Batch {
 }
 
 impl Batch {
+    /// A batch of `len` rows, reusing `old`'s memory when there is one. Every value is
+    /// overwritten when the rows are built.
+    fn reuse(old: Option<Batch>, len: usize, channels: usize) -> Batch {
+        let Some(mut b) = old else {
+            return Batch::new(len, channels);
+        };
+        b.len = len;
+        b.channels = channels;
+        b.size = NET;
+        b.images.resize(len * channels * NET * NET, 0.0);
+        b.measurements.resize(len * MEASUREMENTS, 0.0);
+        b.waypoints.resize(len * WAYPOINTS * 2, 0.0);
+        b.speed.resize(len, 0.0);
+        b.samples.clear();
+        b.shifts.clear();
+        b
+    }
+
     fn new(len: usize, channels: usize) -> Batch {
         Batch {
             len,
@@ -126,6 +144,8 @@ struct Inner {
     dataset: Dataset,
     statics: Arc<HashMap<String, Arc<StaticLayers>>>,
     cfg: LoaderConfig,
+    /// Batches handed back with [`Loader::recycle`], reused by the workers.
+    pool: Mutex<Vec<Batch>>,
 }
 
 /// Batches of a dataset, epoch by epoch.
@@ -205,6 +225,7 @@ impl Loader {
                 dataset: dataset.clone(),
                 statics: Arc::new(statics),
                 cfg,
+                pool: Mutex::new(Vec::new()),
             }),
         })
     }
@@ -250,8 +271,7 @@ impl Loader {
             return Err(DatasetError::Frame {
                 file: log.name.clone(),
                 frame: pos as u64,
-                detail: "not a sample (no 2 s of future, or no speed limit / target point)"
-                    .into(),
+                detail: "not a sample (no 2 s of future, or no speed limit / target point)".into(),
             });
         }
         let b = log.block_of(pos).expect("samples lie in indexed blocks");
@@ -260,7 +280,8 @@ impl Loader {
             .into_iter()
             .nth(pos - log.blocks[b].first as usize)
             .expect("the block holds the frame");
-        let mut renderer = SampleRenderer::new(Arc::clone(&self.inner.statics), self.inner.cfg.preset);
+        let mut renderer =
+            SampleRenderer::new(Arc::clone(&self.inner.statics), self.inner.cfg.preset);
         Ok(build_sample(
             &mut renderer,
             log,
@@ -275,6 +296,18 @@ impl Loader {
     /// sample's snapshot).
     pub fn renderer(&self) -> SampleRenderer {
         SampleRenderer::new(Arc::clone(&self.inner.statics), self.inner.cfg.preset)
+    }
+
+    /// Hands a batch back for its memory to be reused by a later batch (of this or a later
+    /// epoch). Optional; it saves allocating and zeroing fresh pages for every batch (tens
+    /// of MB each: about a quarter of the loader's CPU time).
+    pub fn recycle(&self, batch: Batch) {
+        let cfg = &self.inner.cfg;
+        let keep = 3 * cfg.threads + cfg.prefetch;
+        let mut pool = self.inner.pool.lock().expect("pool");
+        if pool.len() < keep {
+            pool.push(batch);
+        }
     }
 
     fn plan(&self, epoch: u64) -> Plan {
@@ -439,7 +472,8 @@ fn build_batch(
     let entries = &sh.plan.entries[k * b..((k + 1) * b).min(sh.plan.entries.len())];
     let c = cfg.input.channels();
     let img = c * NET * NET;
-    let mut batch = Batch::new(entries.len(), c);
+    let old = sh.inner.pool.lock().expect("pool").pop();
+    let mut batch = Batch::reuse(old, entries.len(), c);
     for (i, e) in entries.iter().enumerate() {
         let log = &ds.logs()[e.id.log as usize];
         let frames = sh.blocks[e.unit as usize]
@@ -535,8 +569,7 @@ impl Iterator for Epoch {
                     self.done = true;
                     return Some(Err(DatasetError::Config(format!(
                         "loader workers stopped before batch {} of {} (a worker panicked)",
-                        self.next,
-                        self.shared.plan.batches
+                        self.next, self.shared.plan.batches
                     ))));
                 }
             }

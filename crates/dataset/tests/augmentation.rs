@@ -32,7 +32,11 @@ fn without_shift_targets_are_the_logged_future_exactly() {
     let frames = DriveLogReader::open(&path).unwrap().read_all().unwrap();
     let log = &ds.logs()[0];
     assert_eq!(log.step, 10);
-    assert_eq!(log.samples.len(), FRAMES - 40, "the last 2 s have no future");
+    assert_eq!(
+        log.samples.len(),
+        FRAMES - 40,
+        "the last 2 s have no future"
+    );
     for &p in &log.samples {
         let p = p as usize;
         let t = Targets::of(log, p, &PoseShift::NONE);
@@ -59,7 +63,10 @@ fn without_shift_targets_are_the_logged_future_exactly() {
             assert_eq!(batch.waypoints[i * 8 + 2 * k + 1], t.waypoints[k][1] as f32);
         }
         assert_eq!(batch.speed[i], (8.0 / (120.0 / 3.6)) as f32);
-        assert_eq!(batch.measurements[i * 11 + 3], t.measurements.target_point_m[0] as f32);
+        assert_eq!(
+            batch.measurements[i * 11 + 3],
+            t.measurements.target_point_m[0] as f32
+        );
     }
 }
 
@@ -75,18 +82,38 @@ fn from_a_shifted_ego_the_targets_lead_back_to_the_path() {
     let p = log.samples[20] as usize;
     let plain = Targets::of(log, p, &PoseShift::NONE);
     for shift in [
-        PoseShift { lateral_m: 1.0, ..PoseShift::NONE },
-        PoseShift { lateral_m: -0.8, ..PoseShift::NONE },
-        PoseShift { yaw_deg: 10.0, ..PoseShift::NONE },
-        PoseShift { yaw_deg: -7.0, lateral_m: 0.6, longitudinal_m: 0.0 },
-        PoseShift { longitudinal_m: -4.0, lateral_m: -1.0, yaw_deg: 0.0 },
+        PoseShift {
+            lateral_m: 1.0,
+            ..PoseShift::NONE
+        },
+        PoseShift {
+            lateral_m: -0.8,
+            ..PoseShift::NONE
+        },
+        PoseShift {
+            yaw_deg: 10.0,
+            ..PoseShift::NONE
+        },
+        PoseShift {
+            yaw_deg: -7.0,
+            lateral_m: 0.6,
+            longitudinal_m: 0.0,
+        },
+        PoseShift {
+            longitudinal_m: -4.0,
+            lateral_m: -1.0,
+            yaw_deg: 0.0,
+        },
     ] {
         let ego = shift.apply(&log.frames[p].pose);
         let t = Targets::of(log, p, &shift);
         // The targets are still on the demonstrator's path ...
         for w in &t.waypoints {
             let (wx, wy) = ego.to_world_2d(w[0], w[1]);
-            assert!(to_path(&path, wx, wy) < 1e-6, "{shift:?}: {w:?} off the path");
+            assert!(
+                to_path(&path, wx, wy) < 1e-6,
+                "{shift:?}: {w:?} off the path"
+            );
         }
         // ... while the shifted ego is off it (or turned away from it) ...
         let off = to_path(&path, ego.location.x, ego.location.y);
@@ -106,13 +133,21 @@ fn from_a_shifted_ego_the_targets_lead_back_to_the_path() {
         };
         for k in (0..WAYPOINTS).filter(|_| side != 0.0) {
             let dy = t.waypoints[k][1] - plain.waypoints[k][1];
-            assert!(dy * side < 0.0, "{shift:?}: waypoint {k} moved {dy} sideways");
+            assert!(
+                dy * side < 0.0,
+                "{shift:?}: waypoint {k} moved {dy} sideways"
+            );
         }
         if shift.yaw_deg == 0.0 {
             // A pure translation moves every target by exactly minus the shift.
             for k in 0..WAYPOINTS {
-                assert!((t.waypoints[k][0] - (plain.waypoints[k][0] - shift.longitudinal_m)).abs() < 1e-9);
-                assert!((t.waypoints[k][1] - (plain.waypoints[k][1] - shift.lateral_m)).abs() < 1e-9);
+                assert!(
+                    (t.waypoints[k][0] - (plain.waypoints[k][0] - shift.longitudinal_m)).abs()
+                        < 1e-9
+                );
+                assert!(
+                    (t.waypoints[k][1] - (plain.waypoints[k][1] - shift.lateral_m)).abs() < 1e-9
+                );
             }
         }
         // The target point is the same world point, now in the shifted frame.
@@ -130,10 +165,19 @@ fn the_bev_is_drawn_at_the_shifted_pose() {
     let mut cfg = LoaderConfig::validation(8);
     cfg.input = BevInput::Masks;
     let loader = Loader::new(&ds, &mut common::maps(), cfg).unwrap();
-    let id = SampleId { log: 0, frame: ds.logs()[0].samples[10] };
+    let id = SampleId {
+        log: 0,
+        frame: ds.logs()[0].samples[10],
+    };
     let plain = loader.sample(id, PoseShift::NONE).unwrap();
     let back = loader
-        .sample(id, PoseShift { longitudinal_m: -5.0, ..PoseShift::NONE })
+        .sample(
+            id,
+            PoseShift {
+                longitudinal_m: -5.0,
+                ..PoseShift::NONE
+            },
+        )
         .unwrap();
     let n = 224 * 224;
     let at = |img: &[f32], layer: usize, row: usize, col: usize| img[layer * n + row * 224 + col];
@@ -143,10 +187,16 @@ fn the_bev_is_drawn_at_the_shifted_pose() {
     // The route (layer 1) is cut again at the moved ego: it starts under the ego, not 5 m
     // ahead of it (2.56 px/m along).
     let ahead_2m = 163 - 5;
-    assert!(at(&back.image, 1, ahead_2m, 112) > 0.9, "route gap in front of a moved ego");
+    assert!(
+        at(&back.image, 1, ahead_2m, 112) > 0.9,
+        "route gap in front of a moved ego"
+    );
     assert!(at(&plain.image, 1, ahead_2m, 112) > 0.9);
     assert_ne!(plain.image, back.image);
-    assert_eq!(back.snapshot.ego.pose.yaw_deg, plain.snapshot.ego.pose.yaw_deg);
+    assert_eq!(
+        back.snapshot.ego.pose.yaw_deg,
+        plain.snapshot.ego.pose.yaw_deg
+    );
     // Masks are coverage in [0, 1].
     assert!(back.image.iter().all(|v| (0.0..=1.0).contains(v)));
     assert_eq!(back.image.len(), 14 * n);

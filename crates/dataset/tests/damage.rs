@@ -47,7 +47,10 @@ fn a_corrupted_block_names_file_and_frame() {
     std::fs::write(&path, &bytes).unwrap();
 
     let e = Dataset::open(&path).unwrap_err().to_string();
-    assert!(e.contains("route_6.pdl") && e.contains("from frame #80"), "{e}");
+    assert!(
+        e.contains("route_6.pdl") && e.contains("from frame #80"),
+        "{e}"
+    );
     assert!(e.contains("checksum"), "{e}");
     let ds = Dataset::open_with(&[&path], &keep()).unwrap();
     assert_eq!(ds.logs()[0].frames.len(), 80);
@@ -64,7 +67,10 @@ fn a_log_changed_after_opening_is_an_error_not_wrong_samples() {
     common::write_log(&dir, "8", 100, 2.0);
     let first = loader.epoch(0).next().unwrap();
     let e = first.unwrap_err().to_string();
-    assert!(e.contains("route_8.pdl") && e.contains("changed since it was opened"), "{e}");
+    assert!(
+        e.contains("route_8.pdl") && e.contains("changed since it was opened"),
+        "{e}"
+    );
     assert!(e.contains("frame #"), "{e}");
     let _ = path;
 }

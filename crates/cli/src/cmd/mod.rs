@@ -1,5 +1,6 @@
 pub mod bev;
 pub mod collect;
+pub mod dataset;
 pub mod demo;
 pub mod eval;
 pub mod import;

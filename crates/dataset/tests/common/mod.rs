@@ -60,8 +60,10 @@ pub fn header(route_id: &str, frames: usize, phase: f64) -> LogHeader {
             }
         })
         .collect();
-    h.extra
-        .insert("scenarios".into(), serde_json::json!(["ConstructionObstacle"]));
+    h.extra.insert(
+        "scenarios".into(),
+        serde_json::json!(["ConstructionObstacle"]),
+    );
     h
 }
 
