@@ -146,13 +146,30 @@ pub(crate) fn build_map(name: String, file: &str, odr: OpenDrive) -> Result<Map,
     }
     // CARLA's next lanes: successors for right lanes (driving along s), predecessors for
     // left lanes.
-    let mut links = Vec::new();
-    for (k, lane) in lanes.iter_mut().enumerate() {
+    let mut carla_next: Vec<Vec<u32>> = Vec::with_capacity(lanes.len());
+    let mut carla_prev: Vec<Vec<u32>> = Vec::with_capacity(lanes.len());
+    for (k, lane) in lanes.iter().enumerate() {
         let (nx, pv) = if lane.lane_id <= 0 {
             (&succ[k], &pred[k])
         } else {
             (&pred[k], &succ[k])
         };
+        carla_next.push(nx.clone());
+        carla_prev.push(pv.clone());
+    }
+    // libcarla also links every lane back from its next lanes: a road leaving a junction
+    // names only the junction, so its predecessors are the connector lanes that name it.
+    for k in 0..lanes.len() {
+        for &n in &carla_next[k] {
+            let back = &mut carla_prev[n as usize];
+            if !back.contains(&(k as u32)) {
+                back.push(k as u32);
+            }
+        }
+    }
+    let mut links = Vec::new();
+    for (k, lane) in lanes.iter_mut().enumerate() {
+        let (nx, pv) = (&carla_next[k], &carla_prev[k]);
         let a = links.len() as u32;
         links.extend_from_slice(nx);
         let b = links.len() as u32;
