@@ -42,6 +42,8 @@ enum Command {
     Model(cmd::model::ModelArgs),
     /// Train the PRIBOOT network on driving logs: checkpoints, resume, curves (`torch` build).
     Train(cmd::train::TrainArgs),
+    /// The paper's experiment end to end: demonstrations, training, evaluation, report.
+    Experiment(cmd::experiment::ExperimentArgs),
 }
 
 fn main() -> ExitCode {
@@ -60,6 +62,7 @@ fn main() -> ExitCode {
         Command::Dataset(args) => cmd::dataset::run(args),
         Command::Model(args) => cmd::model::run(args),
         Command::Train(args) => cmd::train::run(args),
+        Command::Experiment(args) => cmd::experiment::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

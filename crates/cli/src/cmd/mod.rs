@@ -3,6 +3,7 @@ pub mod collect;
 pub mod dataset;
 pub mod demo;
 pub mod eval;
+pub mod experiment;
 pub mod import;
 #[cfg(feature = "torch")]
 pub mod learned;

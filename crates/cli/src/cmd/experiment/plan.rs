@@ -1,0 +1,265 @@
+//! What `priboot experiment paper` runs at each scale: towns per split, route counts and
+//! lengths, traffic, and the training recipe. One place, so the report can print it.
+
+use clap::ValueEnum;
+
+/// The sizes of the experiment.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Scale {
+    /// Two CPU cores, under an hour (training three networks included): short routes, Lite0,
+    /// two epochs.
+    Small,
+    /// One GPU, sized like the paper: 20 long training routes (~700k frames), validation
+    /// routes 0–9 in the held-out towns, B0, the original recipe.
+    Full,
+    /// A smoke test of the pipeline (generated towns only, one short route per split, light
+    /// traffic); the test suite runs it.
+    Tiny,
+}
+
+impl Scale {
+    pub fn name(self) -> &'static str {
+        match self {
+            Scale::Small => "small",
+            Scale::Full => "full",
+            Scale::Tiny => "tiny",
+        }
+    }
+}
+
+/// A town of the experiment: a CARLA map read from the maps folder, or a generated one.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Town {
+    pub name: String,
+    /// `Some((size, seed))`: made with `priboot map generate`.
+    pub generated: Option<(String, u64)>,
+}
+
+impl Town {
+    fn carla(name: &str) -> Town {
+        Town {
+            name: name.into(),
+            generated: None,
+        }
+    }
+    fn generated(name: &str, size: &str, seed: u64) -> Town {
+        Town {
+            name: name.into(),
+            generated: Some((size.into(), seed)),
+        }
+    }
+}
+
+/// Routes of one split in every town of it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RouteSpec {
+    pub per_town: usize,
+    pub length: String,
+    /// Place LB2.0 scenario instances along the routes (`routes generate --scenarios`).
+    pub scenarios: bool,
+}
+
+/// One trained network.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Variant {
+    /// Folder and label: `priboot`, `wo_aug`, `w_masks`.
+    pub id: &'static str,
+    /// The paper's name.
+    pub label: &'static str,
+    pub augment: bool,
+    /// The 14-channel mask input instead of the RGB BEV.
+    pub masks: bool,
+    /// Start from the ImageNet backbone weights when given (the masks variant never does:
+    /// its first convolution is widened, the paper trains it from scratch).
+    pub pretrained: bool,
+}
+
+pub const VARIANTS: [Variant; 3] = [
+    Variant {
+        id: "priboot",
+        label: "PRIBOOT",
+        augment: true,
+        masks: false,
+        pretrained: true,
+    },
+    Variant {
+        id: "wo_aug",
+        label: "PRIBOOT w/o aug",
+        augment: false,
+        masks: false,
+        pretrained: true,
+    },
+    Variant {
+        id: "w_masks",
+        label: "PRIBOOT w/ masks",
+        augment: true,
+        masks: true,
+        pretrained: false,
+    },
+];
+
+/// The training recipe handed to `priboot train` (its config JSON; the rest of the
+/// original recipe stays at the model crate's defaults).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Training {
+    /// `efficientnet_lite0` or `efficientnet_b0`.
+    pub backbone: &'static str,
+    pub epochs: u64,
+    pub batch_size: usize,
+    /// Gradient accumulation: micro-batches of this size (0: none).
+    pub micro_batch: usize,
+    pub patience: u64,
+    /// Fraction of the training logs (by route) kept for the validation loss.
+    pub val_fraction: f64,
+    pub device: &'static str,
+}
+
+/// Everything one scale runs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plan {
+    pub scale: Scale,
+    pub train_towns: Vec<Town>,
+    pub val_towns: Vec<Town>,
+    pub train_routes: RouteSpec,
+    pub val_routes: RouteSpec,
+    pub vehicles: usize,
+    pub walkers: usize,
+    /// Baselines evaluated beside the networks.
+    pub baselines: Vec<&'static str>,
+    pub training: Training,
+    /// Frames of a validation log timed for the run-time table.
+    pub timing_frames: usize,
+}
+
+impl Plan {
+    pub fn new(scale: Scale) -> Plan {
+        // The paper's split: training towns and a generated one, held-out towns to validate.
+        let train_towns = vec![
+            Town::carla("Town01"),
+            Town::carla("Town02"),
+            Town::carla("Town04"),
+            Town::carla("Town06"),
+            Town::generated("Gen01", "2km", 1),
+        ];
+        let val_towns = vec![Town::carla("Town07"), Town::carla("Town10HD")];
+        let baselines = vec!["autopilot", "expert"];
+        let world = priboot_sim::WorldConfig::default();
+        match scale {
+            // Sizing (docs/experiment.md): a Lite0 training step costs ~0.1-0.15 s per
+            // sample on the two cores and the closed-loop network ~50 ms per tick, so the
+            // three networks get ~4k frames for two epochs and the validation routes are
+            // short; collection and the baselines take a few minutes.
+            Scale::Small => Plan {
+                scale,
+                train_towns,
+                val_towns,
+                train_routes: RouteSpec {
+                    per_town: 1,
+                    length: "250m".into(),
+                    scenarios: true,
+                },
+                val_routes: RouteSpec {
+                    per_town: 1,
+                    length: "600m".into(),
+                    scenarios: true,
+                },
+                vehicles: 30,
+                walkers: 20,
+                baselines,
+                training: Training {
+                    backbone: "efficientnet_lite0",
+                    epochs: 2,
+                    batch_size: 32,
+                    micro_batch: 0,
+                    patience: 30,
+                    val_fraction: 0.2,
+                    device: "cpu",
+                },
+                timing_frames: 200,
+            },
+            // 20 routes of ~7 km at 20 Hz is ~700k frames (a route of 29 min of driving);
+            // validation routes 0-9: five per held-out town.
+            Scale::Full => Plan {
+                scale,
+                train_towns,
+                val_towns,
+                train_routes: RouteSpec {
+                    per_town: 4,
+                    length: "7km".into(),
+                    scenarios: true,
+                },
+                val_routes: RouteSpec {
+                    per_town: 5,
+                    length: "2km".into(),
+                    scenarios: true,
+                },
+                vehicles: world.vehicles,
+                walkers: world.walkers,
+                baselines,
+                training: Training {
+                    backbone: "efficientnet_b0",
+                    epochs: 200,
+                    batch_size: 256,
+                    micro_batch: 64,
+                    patience: 30,
+                    val_fraction: 0.1,
+                    device: "cuda",
+                },
+                timing_frames: 1000,
+            },
+            Scale::Tiny => Plan {
+                scale,
+                train_towns: vec![Town::generated("GenTrain", "500m", 11)],
+                val_towns: vec![Town::generated("GenVal", "500m", 12)],
+                // Two, so the training split has a route for the validation loss.
+                train_routes: RouteSpec {
+                    per_town: 2,
+                    length: "150m".into(),
+                    scenarios: false,
+                },
+                val_routes: RouteSpec {
+                    per_town: 1,
+                    length: "150m".into(),
+                    scenarios: false,
+                },
+                vehicles: 5,
+                walkers: 2,
+                baselines: vec!["autopilot", "expert", "standstill"],
+                training: Training {
+                    backbone: "efficientnet_lite0",
+                    epochs: 1,
+                    batch_size: 8,
+                    micro_batch: 0,
+                    patience: 30,
+                    val_fraction: 0.5,
+                    device: "cpu",
+                },
+                timing_frames: 20,
+            },
+        }
+    }
+
+    /// The training config JSON of a variant (`TrainRunConfig`; missing fields keep the
+    /// original recipe's defaults).
+    pub fn train_config(
+        &self,
+        v: &Variant,
+        backbone_weights: Option<&std::path::Path>,
+    ) -> serde_json::Value {
+        let t = &self.training;
+        let mut cfg = serde_json::json!({
+            "model": {
+                "backbone": t.backbone,
+                "in_channels": if v.masks { 14 } else { 3 },
+            },
+            "epochs": t.epochs,
+            "batch_size": t.batch_size,
+            "micro_batch": t.micro_batch,
+            "patience": t.patience,
+        });
+        if let (true, Some(w)) = (v.pretrained, backbone_weights) {
+            cfg["backbone_weights"] = serde_json::json!(w);
+        }
+        cfg
+    }
+}

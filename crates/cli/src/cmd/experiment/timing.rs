@@ -1,0 +1,264 @@
+//! The run-time table: milliseconds per agent step for the BEV, the network and the
+//! control rules, timed on the frames of a validation driving log (the same snapshots the
+//! agent saw in closed loop, replayed one by one, so every agent is timed on equal work).
+
+use anyhow::Context;
+use priboot_agents::priboot::{PribootAgent, StepInputs, WaypointPolicy};
+use priboot_bev::{BevConfig, BevRenderer, Preset, RgbImage};
+use priboot_drivelog::DriveLogReader;
+use priboot_map::Map;
+use serde_json::json;
+use std::fmt::Write as _;
+use std::path::Path;
+use std::time::Instant;
+
+/// Median, mean and 90th percentile of a sample, ms.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stats {
+    pub p50: f64,
+    pub mean: f64,
+    pub p90: f64,
+}
+
+impl Stats {
+    pub fn of(v: &[f64]) -> Option<Stats> {
+        if v.is_empty() {
+            return None;
+        }
+        let mut s = v.to_vec();
+        s.sort_by(f64::total_cmp);
+        let q = |f: f64| s[((s.len() - 1) as f64 * f).round() as usize];
+        Some(Stats {
+            p50: q(0.5),
+            mean: s.iter().sum::<f64>() / s.len() as f64,
+            p90: q(0.9),
+        })
+    }
+    fn json(&self) -> serde_json::Value {
+        json!({ "p50": self.p50, "mean": self.mean, "p90": self.p90 })
+    }
+    fn from_json(v: &serde_json::Value) -> Option<Stats> {
+        Some(Stats {
+            p50: v["p50"].as_f64()?,
+            mean: v["mean"].as_f64()?,
+            p90: v["p90"].as_f64()?,
+        })
+    }
+}
+
+/// One timed agent: its network (policy) and its rules.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AgentTiming {
+    pub label: String,
+    /// `None`: the policy is no network (the torch-free build times the rules with a
+    /// constant policy).
+    pub network: Option<Stats>,
+    pub control: Stats,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Timing {
+    pub log: String,
+    pub frames: usize,
+    pub threads: String,
+    pub bev: Stats,
+    pub agents: Vec<AgentTiming>,
+}
+
+/// An agent step with its policy and rule times (ms).
+pub trait TimedStep {
+    fn label(&self) -> String;
+    fn is_network(&self) -> bool;
+    fn timed_step(&mut self, input: &StepInputs<'_>) -> (f64, f64);
+}
+
+pub struct Timed<P: WaypointPolicy> {
+    pub label: String,
+    pub network: bool,
+    pub agent: PribootAgent<P>,
+}
+
+impl<P: WaypointPolicy> TimedStep for Timed<P> {
+    fn label(&self) -> String {
+        self.label.clone()
+    }
+    fn is_network(&self) -> bool {
+        self.network
+    }
+    fn timed_step(&mut self, input: &StepInputs<'_>) -> (f64, f64) {
+        self.agent.step_with(input);
+        let d = self
+            .agent
+            .last_debug()
+            .expect("step_with always records the step");
+        (d.policy_ms, d.control_ms)
+    }
+}
+
+/// Times the BEV on up to `frames` frames of `log` (town map from `maps`) and every agent
+/// of `agents` on each rendered BEV.
+pub fn measure(
+    log: &Path,
+    maps: &Path,
+    frames: usize,
+    agents: &mut [Box<dyn TimedStep>],
+) -> anyhow::Result<Timing> {
+    let mut reader =
+        DriveLogReader::open(log).with_context(|| format!("opening {}", log.display()))?;
+    let town = reader.header().town.clone();
+    let map_path = maps.join(format!("{town}.xodr"));
+    let map =
+        Map::from_file(&map_path).with_context(|| format!("loading {}", map_path.display()))?;
+    let mut renderer = BevRenderer::new(&map, BevConfig::new(Preset::Faithful));
+    let mut img = RgbImage::new(priboot_bev::FULL_COLS, priboot_bev::FULL_ROWS);
+    let mut bev_ms = Vec::new();
+    let mut times: Vec<(Vec<f64>, Vec<f64>)> = agents.iter().map(|_| Default::default()).collect();
+    while bev_ms.len() < frames {
+        let Some(f) = reader
+            .next_frame()
+            .with_context(|| format!("reading {}", log.display()))?
+        else {
+            break;
+        };
+        let t0 = Instant::now();
+        renderer.render_rgb_into(&f.snapshot, &mut img);
+        bev_ms.push(t0.elapsed().as_secs_f64() * 1e3);
+        let input = StepInputs {
+            speed_mps: f.snapshot.ego.velocity.x.hypot(f.snapshot.ego.velocity.y),
+            // The values do not change the work done; the log's raw measurements would
+            // need the dataset's conversion.
+            measurements: [0.0; 11],
+            bev: Some(&img),
+            snapshot: &f.snapshot,
+            light: None,
+        };
+        for (a, t) in agents.iter_mut().zip(&mut times) {
+            let (p, c) = a.timed_step(&input);
+            t.0.push(p);
+            t.1.push(c);
+        }
+    }
+    let bev =
+        Stats::of(&bev_ms).with_context(|| format!("{}: no frames to time", log.display()))?;
+    let agents = agents
+        .iter()
+        .zip(&times)
+        .map(|(a, (p, c))| AgentTiming {
+            label: a.label(),
+            network: if a.is_network() { Stats::of(p) } else { None },
+            control: Stats::of(c).expect("as many as the BEV times"),
+        })
+        .collect();
+    Ok(Timing {
+        log: log.display().to_string(),
+        frames: bev_ms.len(),
+        threads: std::thread::available_parallelism()
+            .map(|n| n.to_string())
+            .unwrap_or_else(|_| "?".into()),
+        bev,
+        agents,
+    })
+}
+
+impl Timing {
+    pub fn to_json(&self) -> serde_json::Value {
+        json!({
+            "log": self.log,
+            "frames": self.frames,
+            "cores": self.threads,
+            "bev_ms": self.bev.json(),
+            "agents": self.agents.iter().map(|a| json!({
+                "label": a.label,
+                "network_ms": a.network.map(|s| s.json()),
+                "control_ms": a.control.json(),
+            })).collect::<Vec<_>>(),
+        })
+    }
+
+    pub fn from_json(v: &serde_json::Value) -> Option<Timing> {
+        let agents = v["agents"]
+            .as_array()?
+            .iter()
+            .map(|a| {
+                Some(AgentTiming {
+                    label: a["label"].as_str()?.to_string(),
+                    network: Stats::from_json(&a["network_ms"]),
+                    control: Stats::from_json(&a["control_ms"])?,
+                })
+            })
+            .collect::<Option<Vec<_>>>()?;
+        Some(Timing {
+            log: v["log"].as_str()?.to_string(),
+            frames: v["frames"].as_u64()? as usize,
+            threads: v["cores"].as_str()?.to_string(),
+            bev: Stats::from_json(&v["bev_ms"])?,
+            agents,
+        })
+    }
+
+    /// The run-time table: ms per step, p50 (mean, p90).
+    pub fn markdown(&self) -> String {
+        let f = |s: &Stats| format!("{:.2} ({:.2}, {:.2})", s.p50, s.mean, s.p90);
+        let mut md = String::new();
+        let _ = writeln!(
+            md,
+            "| agent | BEV | network | control | BEV + network + control (p50 sum) |"
+        );
+        let _ = writeln!(md, "|---|---:|---:|---:|---:|");
+        for a in &self.agents {
+            let net = a
+                .network
+                .map(|s| f(&s))
+                .unwrap_or_else(|| "not measured".into());
+            let sum = self.bev.p50 + a.network.map(|s| s.p50).unwrap_or(0.0) + a.control.p50;
+            let _ = writeln!(
+                md,
+                "| {} | {} | {net} | {} | {:.2}{} |",
+                a.label,
+                f(&self.bev),
+                f(&a.control),
+                sum,
+                if a.network.is_none() {
+                    " (no network)"
+                } else {
+                    ""
+                }
+            );
+        }
+        let _ = writeln!(
+            md,
+            "\nMilliseconds per step, p50 (mean, p90), over {} frames of `{}` replayed one by one \
+             ({} cores; BEV: the 1000×800 RGB render; network: resize, crop, normalise and the \
+             forward pass; control: the PRIBOOT rules, hazards and PID). Timings are wall clock \
+             on a machine shared with other work.\n",
+            self.frames, self.log, self.threads
+        );
+        md
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stats_and_json_round_trip() {
+        let s = Stats::of(&[3.0, 1.0, 2.0, 10.0]).unwrap();
+        assert_eq!(s.p50, 3.0);
+        assert_eq!(s.mean, 4.0);
+        assert!(Stats::of(&[]).is_none());
+        let t = Timing {
+            log: "a.pdl".into(),
+            frames: 4,
+            threads: "2".into(),
+            bev: s,
+            agents: vec![AgentTiming {
+                label: "x".into(),
+                network: None,
+                control: s,
+            }],
+        };
+        assert_eq!(Timing::from_json(&t.to_json()), Some(t.clone()));
+        assert!(t.markdown().contains("not measured"));
+    }
+}
