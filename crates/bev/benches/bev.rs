@@ -29,8 +29,14 @@ fn thread_cpu_ns() -> u64 {
 }
 
 /// Per-frame times in ms over `reps` passes of all frames: (median wall of single frames,
-/// median over passes of CPU time per frame).
-fn time(frames: &[WorldSnapshot], reps: usize, mut f: impl FnMut(&WorldSnapshot)) -> (f64, f64) {
+/// median over passes of CPU time per frame, least CPU time per frame of any pass). Under
+/// load (8 people share the 2 cores) the least pass is the steadiest number: other
+/// processes' cache pollution only ever adds to it.
+fn time(
+    frames: &[WorldSnapshot],
+    reps: usize,
+    mut f: impl FnMut(&WorldSnapshot),
+) -> (f64, f64, f64) {
     for s in frames.iter().take(5) {
         f(s); // warm-up
     }
@@ -47,7 +53,7 @@ fn time(frames: &[WorldSnapshot], reps: usize, mut f: impl FnMut(&WorldSnapshot)
     }
     wall.sort_by(f64::total_cmp);
     cpu.sort_by(f64::total_cmp);
-    (wall[wall.len() / 2], cpu[cpu.len() / 2])
+    (wall[wall.len() / 2], cpu[cpu.len() / 2], cpu[0])
 }
 
 fn tiny_skia_frame(
@@ -131,8 +137,8 @@ fn main() {
         }
         println!("{per:?}");
         println!(
-            "network input direct: wall {:.3} ms, CPU {:.3} ms",
-            t.0, t.1
+            "network input direct: wall {:.3} ms, CPU {:.3} ms (median), {:.3} ms (least pass)",
+            t.0, t.1, t.2
         );
         return;
     }
@@ -173,10 +179,12 @@ fn main() {
     }
     mad /= frames.len() as f64;
     println!(
-        "{:<58} {:>10} {:>10}",
-        "per frame (ms)", "wall med", "CPU med"
+        "{:<58} {:>10} {:>10} {:>10}",
+        "per frame (ms)", "wall med", "CPU med", "CPU min"
     );
-    let row = |name: &str, (m, a): (f64, f64)| println!("{name:<58} {m:>10.3} {a:>10.3}");
+    let row = |name: &str, (m, a, l): (f64, f64, f64)| {
+        println!("{name:<58} {m:>10.3} {a:>10.3} {l:>10.3}")
+    };
     row(
         "full 1000x800 RGB, all layers (ours)            [<= 2 ms]",
         full,
