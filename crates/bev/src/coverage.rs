@@ -403,6 +403,16 @@ mod tests {
             10,
         );
         assert!(out.iter().all(|&v| (v - 1.0).abs() < 1e-5));
+        // A triangle leaving on the right (its right edges are dropped; the rows carry the
+        // coverage to the border): visible area 50 - 12.5, cut pixels exact.
+        let out = render(&[&[[5.0, 0.0], [15.0, 10.0], [5.0, 10.0]]], 10, 10);
+        assert!(
+            (out.iter().sum::<f32>() - 37.5).abs() < 1e-3,
+            "{}",
+            out.iter().sum::<f32>()
+        );
+        assert!((out[2 * 10 + 7] - 0.5).abs() < 1e-4, "{}", out[27]);
+        assert!((out[8 * 10 + 9] - 1.0).abs() < 1e-5 && out[2 * 10 + 8] == 0.0);
         // A diagonal band crossing the left border: visible area of the triangle x>=0.
         let out = render(&[&[[-4.0, 0.0], [4.0, 8.0], [-4.0, 8.0]]], 10, 10);
         assert!(
