@@ -168,6 +168,13 @@ pub fn run_route_with(
     let mut speeds: Vec<f64> = Vec::new();
     let mut stop_zone: Option<StopZone> = None;
     let (mut manager, skipped) = ScenarioManager::new(points, scenarios, cfg.world.seed);
+    // LB2.0's parked cars in the parking slots near the route (`spawn_parked_vehicles`).
+    let mut parked = crate::scenario::obstacles::parked::ParkedVehicles::new(
+        &ctx.map,
+        points,
+        scenarios,
+        cfg.world.seed,
+    );
     let mut hooks = Vec::new();
     let mut running = Vec::new();
     loop {
@@ -219,6 +226,7 @@ pub fn run_route_with(
         follower.update_block_time(DT_S);
         let mut applied = control;
         hooks.clear();
+        parked.update(&mut world);
         hooks.extend_from_slice(manager.tick(&mut world, points, follower.head, &mut applied));
         let v_before = world.ego().velocity();
         let collisions = world.step(applied).collisions.clone();
