@@ -116,13 +116,14 @@ impl Adam {
                 } else {
                     g
                 };
-                let _ = m.f_mul_scalar_(c.beta1);
-                let _ = m.f_add_(&(&g * (1.0 - c.beta1)));
+                // The same in-place sequence as libtorch's single-tensor Adam.
+                let _ = m.f_lerp_(&g, 1.0 - c.beta1);
                 let _ = v.f_mul_scalar_(c.beta2);
-                let _ = v.f_add_(&(&g * &g * (1.0 - c.beta2)));
-                let denom = v.sqrt() / bc2.sqrt() + c.eps;
-                let update = &*m / denom * (c.lr / bc1);
-                let _ = p.f_sub_(&update);
+                let _ = v.f_addcmul_(&(&g * (1.0 - c.beta2)), &g);
+                let mut denom = v.sqrt();
+                let _ = denom.f_div_scalar_(bc2.sqrt());
+                let _ = denom.f_add_scalar_(c.eps);
+                let _ = p.f_addcdiv_(&(&*m * (-c.lr / bc1)), &denom);
             }
         });
     }

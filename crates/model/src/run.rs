@@ -477,7 +477,11 @@ pub fn validate(
         let mut start = 0;
         while start < host.len {
             let n = chunk.min(host.len - start);
-            let part = host.slice(start, n).to_device(&cfg.model, device)?;
+            let part = if n == host.len {
+                host.to_device(&cfg.model, device)?
+            } else {
+                host.slice(start, n).to_device(&cfg.model, device)?
+            };
             let pred = model.predict(&part.image, &part.vm)?;
             let t = weighted_loss(&pred, &part, cfg.waypoint_weights, cfg.speed_weight);
             sums.add(
