@@ -54,7 +54,7 @@ pub struct ShowArgs {
     pub seed: u64,
     #[arg(long, default_value_t = 0)]
     pub epoch: u64,
-    /// Use this shift instead of the drawn one: metres right of the ego
+    /// Use this shift instead of the drawn one (parts not given are 0): metres right of the ego
     #[arg(long, allow_hyphen_values = true)]
     pub lateral: Option<f64>,
     /// ... metres forward
@@ -277,13 +277,17 @@ fn show(a: ShowArgs) -> anyhow::Result<()> {
     let mut renderer = loader.renderer();
     let mut images = vec![view::annotated_bev(&mut renderer, &log, &plain)];
     if a.augment || a.lateral.is_some() || a.longitudinal.is_some() || a.yaw.is_some() {
-        let drawn = loader.shift_of(a.epoch, local);
-        let shift = PoseShift {
-            longitudinal_m: a.longitudinal.unwrap_or(drawn.longitudinal_m),
-            lateral_m: a.lateral.unwrap_or(drawn.lateral_m),
-            yaw_deg: a.yaw.unwrap_or(drawn.yaw_deg),
+        let given = a.lateral.is_some() || a.longitudinal.is_some() || a.yaw.is_some();
+        let shift = if given {
+            PoseShift {
+                longitudinal_m: a.longitudinal.unwrap_or(0.0),
+                lateral_m: a.lateral.unwrap_or(0.0),
+                yaw_deg: a.yaw.unwrap_or(0.0),
+            }
+        } else {
+            loader.shift_of(a.epoch, local)
         };
-        if shift.is_none() {
+        if shift.is_none() && !given {
             println!(
                 "note: the draw for seed {} epoch {} shifts nothing (each part applies with probability 0.5); try another --epoch or give --lateral/--longitudinal/--yaw",
                 a.seed, a.epoch
