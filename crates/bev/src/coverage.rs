@@ -267,26 +267,7 @@ impl CoverageAccumulator {
                 let mut c = c0;
                 while c < c1 {
                     let ce = (c + RUN).min(c1);
-                    let cells = &mut self.acc[base + c..base + ce];
-                    let out_run = &mut run[..ce - c];
-                    // Running sum four cells at a time: two dependent adds per four cells
-                    // instead of four (the sum's latency bounds this loop).
-                    let mut quads = cells.chunks_exact_mut(4);
-                    let mut outs = out_run.chunks_exact_mut(4);
-                    for (v, r) in (&mut quads).zip(&mut outs) {
-                        let (p01, p23) = (v[0] + v[1], v[2] + v[3]);
-                        let s0 = sum + v[0];
-                        let s1 = sum + p01;
-                        let s2 = s1 + v[2];
-                        let s3 = s1 + p23;
-                        r[0] = s0.abs().min(1.0);
-                        r[1] = s1.abs().min(1.0);
-                        r[2] = s2.abs().min(1.0);
-                        r[3] = s3.abs().min(1.0);
-                        v.fill(0.0);
-                        sum = s3;
-                    }
-                    for (v, r) in quads.into_remainder().iter_mut().zip(outs.into_remainder()) {
+                    for (r, v) in run.iter_mut().zip(&mut self.acc[base + c..base + ce]) {
                         sum += *v;
                         *v = 0.0;
                         *r = sum.abs().min(1.0);
