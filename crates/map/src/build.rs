@@ -159,8 +159,8 @@ pub(crate) fn build_map(name: String, file: &str, odr: OpenDrive) -> Result<Map,
     }
     // libcarla also links every lane back from its next lanes: a road leaving a junction
     // names only the junction, so its predecessors are the connector lanes that name it.
-    for k in 0..lanes.len() {
-        for &n in &carla_next[k] {
+    for (k, nexts) in carla_next.iter().enumerate() {
+        for &n in nexts {
             let back = &mut carla_prev[n as usize];
             if !back.contains(&(k as u32)) {
                 back.push(k as u32);
