@@ -222,6 +222,25 @@ fn main() {
                 let mut cfg = LoaderConfig::new(64);
                 cfg.threads = threads;
                 cfg.input = input;
+                if input == BevInput::Rgb && threads == 1 {
+                    // The same without pose shifts: what augmentation costs.
+                    let plain = Loader::new(
+                        &ds,
+                        &mut maps,
+                        LoaderConfig {
+                            augment: false,
+                            ..cfg
+                        },
+                    )
+                    .expect("loader");
+                    let _ = epoch_rate(&plain, 0);
+                    let (n, _, cpu) = epoch_rate(&plain, 1);
+                    println!(
+                        "  {label}, not augmented, 1 thread: {:.3} ms CPU/sample ({:.0} per CPU-second)",
+                        cpu / n as f64 * 1e3,
+                        n as f64 / cpu.max(1e-9)
+                    );
+                }
                 let loader = Loader::new(&ds, &mut maps, cfg).expect("loader");
                 let _ = epoch_rate(&loader, 0); // warm-up: page cache, allocator
                 let (n, wall, cpu) = epoch_rate(&loader, 1);
