@@ -3,6 +3,7 @@
 mod dense;
 pub mod generate;
 mod info;
+mod merge;
 mod plan;
 
 use clap::{Args, Subcommand};
@@ -19,6 +20,8 @@ enum RoutesCommand {
     Dense(dense::DenseArgs),
     /// Seeded random routes on a map, written as a Leaderboard 2.0 route file.
     Generate(generate::GenerateArgs),
+    /// Several route files as one (route ids must be unique).
+    Merge(merge::MergeArgs),
 }
 
 pub fn run(args: RoutesArgs) -> anyhow::Result<()> {
@@ -26,5 +29,6 @@ pub fn run(args: RoutesArgs) -> anyhow::Result<()> {
         RoutesCommand::Info(a) => info::run(a),
         RoutesCommand::Dense(a) => dense::run(a),
         RoutesCommand::Generate(a) => generate::run(a),
+        RoutesCommand::Merge(a) => merge::run(a),
     }
 }
