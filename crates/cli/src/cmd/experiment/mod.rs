@@ -341,14 +341,12 @@ fn run_paper(a: PaperArgs) -> anyhow::Result<()> {
             av.push("--resume".into());
         }
         let name = format!("train-{}", v.id);
-        if no_torch.is_some() {
-            if !steps.done(&name) {
-                steps.not_run(
-                    &name,
-                    &command_line(&av),
-                    "no torch build (see the top of the report)",
-                );
-            }
+        if no_torch.is_some() && !steps.done(&name) {
+            steps.not_run(
+                &name,
+                &command_line(&av),
+                "no torch build (see the top of the report)",
+            );
         }
         if no_torch.is_none() || steps.done(&name) {
             steps.run(&name, &command_line(&av), || train::run(parse(&av[1..])?))?;

@@ -145,17 +145,17 @@ impl Plan {
         let baselines = vec!["autopilot", "expert"];
         let world = priboot_sim::WorldConfig::default();
         match scale {
-            // Sizing (docs/experiment.md): a Lite0 training step costs ~0.1-0.15 s per
-            // sample on the two cores and the closed-loop network ~50 ms per tick, so the
-            // three networks get ~4k frames for two epochs and the validation routes are
-            // short; collection and the baselines take a few minutes.
+            // Sizing (docs/experiment.md): a training step costs ~0.15 s per sample on the
+            // two cores and the closed-loop network ~50 ms per tick, so the three networks
+            // get ~3k frames (5 × 150 m of expert driving) for two epochs and the validation
+            // routes are short; collection and the baselines take under a minute.
             Scale::Small => Plan {
                 scale,
                 train_towns,
                 val_towns,
                 train_routes: RouteSpec {
                     per_town: 1,
-                    length: "250m".into(),
+                    length: "150m".into(),
                     scenarios: true,
                 },
                 val_routes: RouteSpec {
@@ -261,5 +261,42 @@ impl Plan {
             cfg["backbone_weights"] = serde_json::json!(w);
         }
         cfg
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn splits_are_disjoint_and_full_is_paper_sized() {
+        for scale in [Scale::Small, Scale::Full, Scale::Tiny] {
+            let p = Plan::new(scale);
+            for t in &p.val_towns {
+                assert!(!p.train_towns.iter().any(|u| u.name == t.name), "{scale:?}");
+            }
+        }
+        let full = Plan::new(Scale::Full);
+        assert_eq!(full.train_towns.len() * full.train_routes.per_town, 20);
+        assert_eq!(full.val_towns.len() * full.val_routes.per_town, 10);
+        let names: Vec<&str> = full.val_towns.iter().map(|t| t.name.as_str()).collect();
+        assert_eq!(names, ["Town07", "Town10HD"]);
+    }
+
+    #[test]
+    fn masks_variant_is_14_channels_from_scratch() {
+        let p = Plan::new(Scale::Small);
+        let w = std::path::Path::new("lite0.pth");
+        let [pri, no_aug, masks] = VARIANTS;
+        assert_eq!(
+            p.train_config(&pri, Some(w))["backbone_weights"],
+            "lite0.pth"
+        );
+        assert_eq!(p.train_config(&pri, Some(w))["model"]["in_channels"], 3);
+        assert!(!no_aug.augment && pri.augment);
+        let m = p.train_config(&masks, Some(w));
+        assert_eq!(m["model"]["in_channels"], 14);
+        assert!(m.get("backbone_weights").is_none());
+        assert!(p.train_config(&pri, None).get("backbone_weights").is_none());
     }
 }
