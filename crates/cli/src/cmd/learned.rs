@@ -7,8 +7,6 @@
 //!
 //! Eval / experiment (issue #8 part 3) build the agent from it:
 //! `PribootAgent::new(TorchPolicy::load(checkpoint, device)?)`.
-// Not called by a command yet: eval/experiment wire it in next (issue #8 part 3).
-#![allow(dead_code)]
 use anyhow::{bail, Context};
 use priboot_agents::priboot::policy::NUM_WAYPOINTS;
 use priboot_agents::priboot::{PolicyError, PolicyOutput, WaypointPolicy};
@@ -52,10 +50,6 @@ impl TorchPolicy {
             model,
             input: vec![0.0; 3 * NET * NET],
         })
-    }
-
-    pub fn model(&self) -> &Model {
-        &self.model
     }
 
     /// Fills `self.input` from a 1000×800 BEV, a 256×256 resize, or a 224×224 network view.
