@@ -39,7 +39,8 @@ pub struct Observation<'a> {
     pub speed_mps: f64,
     /// Game time, seconds.
     pub time_s: f64,
-    /// The BEV image, when the agent asked for it.
+    /// The BEV image, when the agent asked for it (1000×800, or 224×224 with
+    /// `wants_network_bev`).
     pub bev: Option<&'a RgbImage>,
 }
 
@@ -50,6 +51,12 @@ pub trait Agent: Send {
     fn setup(&mut self, _route: &[RoutePoint]) {}
     /// Whether the runner should render the BEV every tick for this agent.
     fn wants_bev(&self) -> bool {
+        false
+    }
+    /// With `wants_bev`: the BEV at the network's resolution (224×224, the same field of
+    /// view, drawn directly as the dataset draws its samples) instead of the full 1000×800
+    /// frame.
+    fn wants_network_bev(&self) -> bool {
         false
     }
     fn run_step(&mut self, obs: &Observation<'_>) -> Control;

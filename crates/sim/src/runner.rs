@@ -191,12 +191,21 @@ pub fn run_route_with(
         );
         snap.stop_zone = stop_zone.clone();
         if let Some(b) = bev.as_mut() {
-            if agent.wants_bev() || (cfg.gif_every > 0 && run.ticks % cfg.gif_every == 0) {
+            let gif_tick = cfg.gif_every > 0 && run.ticks % cfg.gif_every == 0;
+            // The network-resolution view is drawn directly (as the dataset draws its
+            // samples); the full frame only when the agent or the replay wants it.
+            let network = agent.wants_network_bev();
+            if gif_tick || (agent.wants_bev() && !network) {
                 let img = b.render_rgb(&snap);
-                if cfg.gif_every > 0 && run.ticks % cfg.gif_every == 0 {
+                if gif_tick {
                     run.frames.push(img.clone());
                 }
-                bev_img = Some(img);
+                if !network {
+                    bev_img = Some(img);
+                }
+            }
+            if agent.wants_bev() && network {
+                bev_img = Some(b.render_network_rgb(&snap));
             }
         }
         let speed_limit_kmh = ego_speed_limit_kmh(&world);

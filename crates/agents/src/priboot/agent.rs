@@ -288,6 +288,11 @@ impl<P: WaypointPolicy> Agent for PribootAgent<P> {
         true
     }
 
+    /// The network sees what it was trained on: the 224×224 view drawn directly.
+    fn wants_network_bev(&self) -> bool {
+        true
+    }
+
     fn run_step(&mut self, obs: &Observation<'_>) -> Control {
         let input = StepInputs {
             speed_mps: obs.speed_mps,

@@ -21,8 +21,10 @@ pub struct PolicyOutput {
 #[error("policy: {0}")]
 pub struct PolicyError(pub String);
 
-/// The network: `bev` is the RGB BEV the runner renders (1000×800, ego at row 700,
-/// col 400); `measurements` the 11-value vector of [`super::measurement_vector`].
+/// The network: `bev` is the RGB BEV the runner renders for the agent (the 224×224 network
+/// view, since [`super::PribootAgent`] asks for it; a policy may also accept the 1000×800
+/// frame, ego at row 700, col 400); `measurements` the 11-value vector of
+/// [`super::measurement_vector`].
 pub trait WaypointPolicy: Send {
     fn predict(
         &mut self,
