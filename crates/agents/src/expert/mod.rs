@@ -192,6 +192,7 @@ impl Agent for Expert {
         let mut stops = signals::signal_stops(
             &path,
             ego.front(),
+            hl,
             v,
             now,
             world.signals(),
@@ -312,6 +313,9 @@ impl Agent for Expert {
             // Hugging the lane edge: slow, so the emergency vehicle gets by.
             v_target = v_target.min(4.0);
         }
+        if let Some(cap) = self.stop_signs.speed_cap_mps {
+            v_target = v_target.min(cap);
+        }
         ego.v_go = v_target;
         let mut limited_by = None;
         let mut accel_cap = f64::INFINITY;
@@ -328,7 +332,9 @@ impl Agent for Expert {
         }
         let mut accel = (SPEED_GAIN * (v_target - v)).clamp(-params.max_brake_mps2, MAX_ACCEL);
         accel = accel.min(accel_cap.max(-params.max_brake_mps2));
-        let hold = v_target < 0.05 && v < 0.5;
+        // Hold (full brake) once stopping is all that is left, or when a stop is due now.
+        let due_now = stops.iter().any(|s| s.gap - s.s0 <= 0.1 && s.v_lead == 0.0);
+        let hold = v_target < 0.05 && (v < 0.5 || due_now);
         let (throttle, brake) = control::longitudinal(params, v, accel, hold);
 
         // Steering: pure pursuit on the shifted path.
