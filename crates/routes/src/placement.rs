@@ -47,8 +47,12 @@ enum Setting {
     /// As `Straight`, plus the opposite direction's lane on the left.
     OppositeLane { clear_m: u32 },
     /// A junction within 150 m that the route crosses with this kind of manoeuvre (the
-    /// trigger is put 25 m before it).
-    Junction { turn: Turn, lights: Lights },
+    /// trigger is put 25 m before it), with what the scenario needs there.
+    Junction {
+        turn: Turn,
+        lights: Lights,
+        needs: Needs,
+    },
     /// A curve of at least 30° within 100 m, with an opposite lane.
     CurveWithOppositeLane,
 }
@@ -60,6 +64,22 @@ enum Turn {
     Straight,
     LeftOrRight,
     Any,
+}
+
+/// What a junction scenario's setup looks for at the junction (else it fails there with a
+/// setup error, as scenario_runner's would).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Needs {
+    Nothing,
+    /// A lane entering the junction from the ego's right, heading to its left (the
+    /// OppositeVehicle* adversary's default `direction`).
+    EntryFromRight,
+    /// A lane entering from the left (the right-turn flows come straight from there).
+    EntryFromLeft,
+    /// A lane entering from the opposite side (the left-turn flows).
+    EntryOpposite,
+    /// A sidewalk right of the ego lane just before the junction (PedestrianCrossing).
+    SidewalkRight,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -145,6 +165,7 @@ const PLACEABLE: &[(&str, Setting, f64)] = &[
         Setting::Junction {
             turn: Turn::Left,
             lights: Lights::Signalised,
+            needs: Needs::EntryOpposite,
         },
         80.0,
     ),
@@ -153,6 +174,7 @@ const PLACEABLE: &[(&str, Setting, f64)] = &[
         Setting::Junction {
             turn: Turn::Right,
             lights: Lights::Signalised,
+            needs: Needs::EntryFromLeft,
         },
         80.0,
     ),
@@ -161,6 +183,7 @@ const PLACEABLE: &[(&str, Setting, f64)] = &[
         Setting::Junction {
             turn: Turn::Left,
             lights: Lights::Unsignalised,
+            needs: Needs::EntryOpposite,
         },
         80.0,
     ),
@@ -169,6 +192,7 @@ const PLACEABLE: &[(&str, Setting, f64)] = &[
         Setting::Junction {
             turn: Turn::Right,
             lights: Lights::Unsignalised,
+            needs: Needs::EntryFromLeft,
         },
         80.0,
     ),
@@ -177,6 +201,7 @@ const PLACEABLE: &[(&str, Setting, f64)] = &[
         Setting::Junction {
             turn: Turn::Straight,
             lights: Lights::Signalised,
+            needs: Needs::EntryFromRight,
         },
         80.0,
     ),
@@ -185,6 +210,7 @@ const PLACEABLE: &[(&str, Setting, f64)] = &[
         Setting::Junction {
             turn: Turn::Straight,
             lights: Lights::Unsignalised,
+            needs: Needs::EntryFromRight,
         },
         80.0,
     ),
@@ -193,6 +219,7 @@ const PLACEABLE: &[(&str, Setting, f64)] = &[
         Setting::Junction {
             turn: Turn::Any,
             lights: Lights::Signalised,
+            needs: Needs::Nothing,
         },
         80.0,
     ),
@@ -201,6 +228,7 @@ const PLACEABLE: &[(&str, Setting, f64)] = &[
         Setting::Junction {
             turn: Turn::LeftOrRight,
             lights: Lights::Either,
+            needs: Needs::Nothing,
         },
         80.0,
     ),
@@ -209,6 +237,7 @@ const PLACEABLE: &[(&str, Setting, f64)] = &[
         Setting::Junction {
             turn: Turn::LeftOrRight,
             lights: Lights::Either,
+            needs: Needs::Nothing,
         },
         80.0,
     ),
@@ -217,6 +246,7 @@ const PLACEABLE: &[(&str, Setting, f64)] = &[
         Setting::Junction {
             turn: Turn::LeftOrRight,
             lights: Lights::Either,
+            needs: Needs::Nothing,
         },
         80.0,
     ),
@@ -225,6 +255,7 @@ const PLACEABLE: &[(&str, Setting, f64)] = &[
         Setting::Junction {
             turn: Turn::Any,
             lights: Lights::Either,
+            needs: Needs::SidewalkRight,
         },
         80.0,
     ),
@@ -266,6 +297,13 @@ pub fn place_scenarios(map: &Map, route: &DenseRoute, spec: &PlacementSpec) -> V
         .filter(|s| s.kind == SignalKind::TrafficLight)
         .map(|s| [s.transform.location.x, s.transform.location.y])
         .collect();
+    // First waypoint of every driving lane inside a junction, by junction id.
+    let mut junction_lanes: std::collections::BTreeMap<i32, Vec<Waypoint>> = Default::default();
+    for (_, w) in map.topology() {
+        if w.is_junction {
+            junction_lanes.entry(w.junction_id).or_default().push(w);
+        }
+    }
     let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
     let (lo, hi) = (
         spec.gap_m.0.max(1.0),
@@ -276,13 +314,24 @@ pub fn place_scenarios(map: &Map, route: &DenseRoute, spec: &PlacementSpec) -> V
     // The first trigger leaves the ego some road to get going.
     let mut at_m = 60.0 + rng.gen_range(0.0..=(hi - lo));
     let end_m = cum[cum.len() - 1] - 40.0;
+    let grid = RouteGrid::new(pts);
     while at_m < end_m {
         let i = cum.partition_point(|&c| c < at_m).min(pts.len() - 1);
         let around = around(map, route, &cum, i);
         let fits: Vec<(&str, f64, usize)> = candidates
             .iter()
             .filter_map(|&&(name, setting, extent)| {
-                fits(map, route, &cum, i, &around, setting, &lights).map(|t| (name, extent, t))
+                fits(
+                    map,
+                    route,
+                    &cum,
+                    i,
+                    &around,
+                    setting,
+                    &lights,
+                    &junction_lanes,
+                )
+                .map(|t| (name, extent, t))
             })
             .collect();
         if fits.is_empty() {
@@ -290,6 +339,18 @@ pub fn place_scenarios(map: &Map, route: &DenseRoute, spec: &PlacementSpec) -> V
             continue;
         }
         let (name, extent, trigger) = fits[rng.gen_range(0..fits.len())];
+        // A scenario's actors stand from its setup (500 m straight-line from the trigger, at
+        // most 1000 m of route before it) on: where the route passes the same place in that
+        // time, they would block the ego (and the traffic) before its trigger.
+        if grid.revisited(
+            pts,
+            &cum,
+            cum[trigger] - REVISIT_BEFORE_M,
+            cum[trigger] + extent,
+        ) {
+            at_m += 20.0;
+            continue;
+        }
         let n = counts.entry(name).or_insert(0);
         *n += 1;
         let t = &pts[trigger].waypoint.transform;
@@ -306,6 +367,71 @@ pub fn place_scenarios(map: &Map, route: &DenseRoute, spec: &PlacementSpec) -> V
         at_m = cum[trigger] + extent.max(rng.gen_range(lo..=hi));
     }
     out
+}
+
+/// Route metres before a trigger that belong to its scenario (where its actors may stand).
+const REVISIT_BEFORE_M: f64 = 30.0;
+/// Route points nearer than this to the scenario's stretch, at another time, are a revisit.
+const REVISIT_DISTANCE_M: f64 = 8.0;
+/// Route metres before the stretch that are its own approach, not a revisit.
+const REVISIT_MARGIN_M: f64 = 50.0;
+/// How far back a revisit matters: the simulator builds a scenario at most this many route
+/// metres before its trigger (`priboot_sim::scenario::INIT_ROUTE_MAX_M`); later passes come
+/// after its actors are gone.
+const REVISIT_WINDOW_M: f64 = 1000.0;
+
+/// Route point indices bucketed by 10 m cells, for "does the route come back here?".
+struct RouteGrid {
+    cells: std::collections::HashMap<(i64, i64), Vec<usize>>,
+}
+
+impl RouteGrid {
+    const CELL_M: f64 = 10.0;
+
+    fn cell(x: f64, y: f64) -> (i64, i64) {
+        (
+            (x / Self::CELL_M).floor() as i64,
+            (y / Self::CELL_M).floor() as i64,
+        )
+    }
+
+    fn new(pts: &[crate::dense::RoutePoint]) -> RouteGrid {
+        let mut cells: std::collections::HashMap<(i64, i64), Vec<usize>> = Default::default();
+        for (k, p) in pts.iter().enumerate() {
+            let l = p.location();
+            cells.entry(Self::cell(l.x, l.y)).or_default().push(k);
+        }
+        RouteGrid { cells }
+    }
+
+    /// Whether the route passes within [`REVISIT_DISTANCE_M`] of its stretch
+    /// `from_m..to_m` earlier, between [`REVISIT_WINDOW_M`] and [`REVISIT_MARGIN_M`] before it.
+    fn revisited(
+        &self,
+        pts: &[crate::dense::RoutePoint],
+        cum: &[f64],
+        from_m: f64,
+        to_m: f64,
+    ) -> bool {
+        let a = cum.partition_point(|&c| c < from_m);
+        let b = cum.partition_point(|&c| c <= to_m).min(pts.len());
+        (a..b).step_by(3).any(|k| {
+            let l = pts[k].location();
+            let (cx, cy) = Self::cell(l.x, l.y);
+            (cx - 1..=cx + 1).any(|x| {
+                (cy - 1..=cy + 1).any(|y| {
+                    self.cells.get(&(x, y)).is_some_and(|ms| {
+                        ms.iter().any(|&m| {
+                            let outside = cum[m] < from_m - REVISIT_MARGIN_M
+                                && cum[m] > from_m - REVISIT_WINDOW_M;
+                            let q = pts[m].location();
+                            outside && (q.x - l.x).hypot(q.y - l.y) < REVISIT_DISTANCE_M
+                        })
+                    })
+                })
+            })
+        })
+    }
 }
 
 fn mm(l: priboot_map::Location) -> priboot_map::Location {
@@ -336,6 +462,7 @@ fn around(map: &Map, route: &DenseRoute, cum: &[f64], i: usize) -> Around {
 }
 
 /// The trigger index for `setting` at candidate `i`, if the setting is there.
+#[allow(clippy::too_many_arguments)]
 fn fits(
     map: &Map,
     route: &DenseRoute,
@@ -344,6 +471,7 @@ fn fits(
     a: &Around,
     setting: Setting,
     lights: &[[f64; 2]],
+    junction_lanes: &std::collections::BTreeMap<i32, Vec<Waypoint>>,
 ) -> Option<usize> {
     let pts = &route.points;
     let wp = &pts[i].waypoint;
@@ -368,7 +496,11 @@ fn fits(
             let turn = (yaw(j) - yaw(i) + 540.0).rem_euclid(360.0) - 180.0;
             (turn.abs() >= 30.0).then_some(i)
         }
-        Setting::Junction { turn, lights: want } => {
+        Setting::Junction {
+            turn,
+            lights: want,
+            needs,
+        } => {
             // The next junction within 150 m; the trigger goes 25 m before its entry (inside
             // the 15-35 m window), so junction scenarios are not left to chance.
             let j = a.junction_index?;
@@ -410,10 +542,68 @@ fn fits(
                 Lights::Unsignalised => !signalised,
                 Lights::Either => true,
             };
-            let _ = map;
-            lights_ok.then_some(t)
+            if !lights_ok {
+                return None;
+            }
+            let entry_wp = &pts[j].waypoint;
+            let lanes = junction_lanes
+                .get(&entry_wp.junction_id)
+                .map_or(&[][..], |v| v.as_slice());
+            let needs_ok = match needs {
+                Needs::Nothing => true,
+                Needs::EntryFromRight => has_entry(entry_wp, lanes, EntrySide::Right),
+                Needs::EntryFromLeft => has_entry(entry_wp, lanes, EntrySide::Left),
+                Needs::EntryOpposite => has_entry(entry_wp, lanes, EntrySide::Opposite),
+                Needs::SidewalkRight => sidewalk_right(map, &pts[j - 1].waypoint),
+            };
+            needs_ok.then_some(t)
         }
     }
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum EntrySide {
+    Right,
+    Left,
+    Opposite,
+}
+
+/// Whether junction lanes (`lanes`: their first waypoints) start from `side` of the ego's
+/// entry `ego`: heading ~90° to the ego's left (from its right), to its right (from its
+/// left) or against it, within 45°, and lying on that side of the ego's path. The same
+/// tests as the junction scenarios' approach search and scenario_runner's
+/// `filter_junction_wp_direction`.
+fn has_entry(ego: &Waypoint, lanes: &[Waypoint], side: EntrySide) -> bool {
+    let yaw = ego.transform.rotation.yaw;
+    let (s, c) = yaw.to_radians().sin_cos();
+    let e = ego.location();
+    lanes.iter().any(|w| {
+        let rel = (w.transform.rotation.yaw - yaw + 540.0).rem_euclid(360.0) - 180.0;
+        let l = w.location();
+        // CARLA frame: positive lateral is to the ego's right.
+        let lateral = -s * (l.x - e.x) + c * (l.y - e.y);
+        match side {
+            EntrySide::Right => (rel + 90.0).abs() <= 45.0 && lateral > 0.0,
+            EntrySide::Left => (rel - 90.0).abs() <= 45.0 && lateral < 0.0,
+            EntrySide::Opposite => rel.abs() >= 135.0,
+        }
+    })
+}
+
+/// Whether walking right from `wp` (outwards, any lane type) reaches a sidewalk, as the
+/// crossing scenarios look for one.
+fn sidewalk_right(map: &Map, wp: &Waypoint) -> bool {
+    let mut cur = *wp;
+    for _ in 0..6 {
+        if cur.lane_type == LaneType::SIDEWALK {
+            return true;
+        }
+        match map.right_lane(&cur) {
+            Some(n) => cur = n,
+            None => return false,
+        }
+    }
+    false
 }
 
 #[cfg(test)]

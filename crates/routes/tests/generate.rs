@@ -147,3 +147,113 @@ fn long_routes_get_scenarios_on_the_route_every_few_hundred_metres() {
         write_route_file(&generate_routes(&map, &spec).unwrap())
     );
 }
+
+#[test]
+fn pedestrian_crossings_are_placed_only_where_a_sidewalk_is_right_of_the_crosswalk() {
+    // Town04's highways and some junction approaches have no sidewalk: PedestrianCrossing
+    // could not set up there (its walkers start on the sidewalk right of the crosswalk).
+    let map = Map::from_file(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/data/maps/Town04.xodr"
+    ))
+    .unwrap();
+    let spec = RouteGenSpec {
+        count: 4,
+        length_m: 5000.0,
+        seed: 1,
+        scenarios: Some(priboot_routes::PlacementSpec {
+            types: vec!["PedestrianCrossing".into()],
+            ..Default::default()
+        }),
+        ..Default::default()
+    };
+    let file = generate_routes(&map, &spec).unwrap();
+    let mut placed = 0;
+    for r in &file.routes {
+        for s in &r.scenarios {
+            placed += 1;
+            // As the scenario's setup: along the lane to the last point before the junction,
+            // then outwards lane by lane.
+            let mut wp = map
+                .get_waypoint(s.trigger.location, true, priboot_map::LaneType::DRIVING)
+                .unwrap();
+            for _ in 0..200 {
+                match map.next(&wp, 1.0).first() {
+                    Some(n) if !n.is_junction => wp = *n,
+                    _ => break,
+                }
+            }
+            let mut cur = wp;
+            let mut found = false;
+            for _ in 0..6 {
+                if cur.lane_type == priboot_map::LaneType::SIDEWALK {
+                    found = true;
+                    break;
+                }
+                match map.right_lane(&cur) {
+                    Some(n) => cur = n,
+                    None => break,
+                }
+            }
+            assert!(found, "{} at {:?}: no sidewalk", s.name, s.trigger.location);
+        }
+    }
+    assert!(placed >= 1, "none placed");
+}
+
+#[test]
+fn scenarios_are_not_placed_where_the_route_comes_back_later() {
+    // A scenario's actors stand from its setup on, 500 m before the ego reaches it: on a
+    // stretch the route also drives at another time they would block the ego there.
+    let map = Map::from_file(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/data/maps/Town02.xodr"
+    ))
+    .unwrap();
+    let spec = RouteGenSpec {
+        count: 2,
+        length_m: 5000.0,
+        seed: 1,
+        scenarios: Some(priboot_routes::PlacementSpec::default()),
+        ..Default::default()
+    };
+    let file = generate_routes(&map, &spec).unwrap();
+    let planner = RoutePlanner::new(&map);
+    let mut placed = 0;
+    for r in &file.routes {
+        let dense = planner.plan(&r.keypoints).unwrap();
+        let pts = &dense.points;
+        let mut cum = vec![0.0];
+        for w in pts.windows(2) {
+            let (a, b) = (w[0].location(), w[1].location());
+            cum.push(cum.last().unwrap() + (b.x - a.x).hypot(b.y - a.y));
+        }
+        for s in &r.scenarios {
+            placed += 1;
+            let t = s.trigger.location;
+            let at = (0..pts.len())
+                .min_by(|&a, &b| {
+                    let d = |k: usize| {
+                        let l = pts[k].location();
+                        (l.x - t.x).hypot(l.y - t.y)
+                    };
+                    d(a).total_cmp(&d(b))
+                })
+                .unwrap();
+            // No route point 80..1000 m before the trigger (while the scenario is built but
+            // not yet triggered) passes next to it.
+            for (k, p) in pts.iter().enumerate() {
+                let l = p.location();
+                let before = cum[at] - cum[k];
+                if before > 80.0 && before < 1000.0 {
+                    assert!(
+                        (l.x - t.x).hypot(l.y - t.y) >= 8.0,
+                        "{} at {t:?}: the route passed here {before:.0} m before",
+                        s.name,
+                    );
+                }
+            }
+        }
+    }
+    assert!(placed >= 10, "only {placed} placed");
+}
