@@ -7,7 +7,7 @@ use clap::ValueEnum;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Scale {
     /// Two CPU cores, under an hour (training three networks included): short routes, Lite0,
-    /// two epochs.
+    /// one epoch.
     Small,
     /// One GPU, sized like the paper: 20 long training routes (~700k frames), validation
     /// routes 0–9 in the held-out towns, B0, the original recipe.
@@ -147,8 +147,8 @@ impl Plan {
         match scale {
             // Sizing (docs/experiment.md): a training step costs ~0.15 s per sample on the
             // two cores and the closed-loop network ~50 ms per tick, so the three networks
-            // get ~3k frames (5 × 150 m of expert driving) for two epochs and the validation
-            // routes are short; collection and the baselines take under a minute.
+            // get one epoch of 5 × 150 m of expert driving and the validation routes are
+            // short; collection and the baselines take under a minute.
             Scale::Small => Plan {
                 scale,
                 train_towns,
@@ -168,7 +168,9 @@ impl Plan {
                 baselines,
                 training: Training {
                     backbone: "efficientnet_lite0",
-                    epochs: 2,
+                    // One: the ~7.5k demonstration frames (most at red lights) take ~15 min
+                    // an epoch per network at ~150 ms a sample (docs/experiment.md).
+                    epochs: 1,
                     batch_size: 32,
                     micro_batch: 0,
                     patience: 30,

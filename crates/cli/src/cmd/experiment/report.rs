@@ -177,7 +177,7 @@ pub fn write(r: &ReportInput<'_>) -> anyhow::Result<String> {
     let _ = writeln!(
         md,
         "\nTraffic: {} background vehicles and {} pedestrians around the ego. Training: {}, \
-         {} epochs at most (patience {}), batch {}{}, {} of the training routes held out for the \
+         at most {} epoch(s) (patience {}), batch {}{}, {} of the training routes held out for the \
          validation loss, device {}; the rest of the original recipe (Adam 1e-4, weight decay \
          1e-7, clip 100, weighted L1 + 0.05 speed) as `priboot train`'s defaults.\n",
         p.vehicles,
