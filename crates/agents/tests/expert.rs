@@ -642,3 +642,111 @@ fn stops_at_a_stop_sign_then_goes_on() {
         run.record.scores
     );
 }
+
+/// Do two lane polylines cross (away from a shared start)?
+fn crosses(a: &priboot_sim::LanePath, b: &priboot_sim::LanePath) -> bool {
+    let s0 = a.points[0];
+    let t0 = b.points[0];
+    if (s0[0] - t0[0]).hypot(s0[1] - t0[1]) < 1.0 {
+        return false;
+    }
+    for p in a.points.windows(2) {
+        for q in b.points.windows(2) {
+            let (r0, r1) = (p[1][0] - p[0][0], p[1][1] - p[0][1]);
+            let (u0, u1) = (q[1][0] - q[0][0], q[1][1] - q[0][1]);
+            let den = r0 * u1 - r1 * u0;
+            if den.abs() < 1e-9 {
+                continue;
+            }
+            let (dx, dy) = (q[0][0] - p[0][0], q[0][1] - p[0][1]);
+            let t = (dx * u1 - dy * u0) / den;
+            let u = (dx * r1 - dy * r0) / den;
+            if (0.0..=1.0).contains(&t) && (0.0..=1.0).contains(&u) {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+#[test]
+fn yields_to_crossing_traffic_after_a_stop_sign() {
+    let ctx = towngen();
+    let world = World::new(
+        Arc::clone(&ctx),
+        WorldConfig {
+            vehicles: 0,
+            walkers: 0,
+            props: 0,
+            ..WorldConfig::default()
+        },
+        Transform {
+            location: Location::new(0.0, 0.0, 0.0),
+            rotation: Rotation::default(),
+        },
+    );
+    let g = &ctx.graph;
+    // A stop approach, its straight way on, and a crossing junction lane fed by a long
+    // enough lane of another road.
+    let (a, j, k) = world
+        .signals()
+        .stops
+        .iter()
+        .flat_map(|s| s.approach_paths.iter().copied())
+        .filter(|&p| g.path(p).length > 40.0)
+        .find_map(|a| {
+            let j = straight_on(&ctx, a)?;
+            let jl = g.path(j);
+            let k = (0..g.paths.len() as u32).find(|&k| {
+                let kl = g.path(k);
+                kl.junction_id == jl.junction_id
+                    && kl.road_id != jl.road_id
+                    && !kl.next.is_empty()
+                    && kl.prev.iter().any(|&p| g.path(p).length > 40.0 && p != a)
+                    && crosses(jl, kl)
+            })?;
+            Some((a, j, k))
+        })
+        .expect("a stop junction with crossing lanes");
+    let route = across_junction(&ctx, a, j);
+    let feeder = *g
+        .path(k)
+        .prev
+        .iter()
+        .find(|&&p| g.path(p).length > 40.0)
+        .unwrap();
+    let cross_route = route_along(&ctx, &[feeder, k, g.path(k).next[0]], 0.5, 60.0);
+    let cross = LocalPath::from_route(&cross_route, f64::INFINITY);
+    // A stream of three cars, 20 m apart, crossing at 6 m/s while the ego arrives.
+    let to_junction = g.path(feeder).length;
+    let cars: Vec<Scripted> = (0..3)
+        .map(|i| Scripted {
+            id: 20 + i,
+            type_id: "vehicle.audi.a2",
+            extent: CAR,
+            motion: Motion::Along {
+                path: cross.clone(),
+                s0: to_junction - 60.0 - 20.0 * i as f64,
+                speed: 6.0,
+                lateral: 0.0,
+                t0: 0.0,
+            },
+        })
+        .collect();
+    let ticks = drive(&ctx, &route, &cars, 60.0, 0.0);
+    no_hits(&ticks);
+    assert!(
+        ticks
+            .iter()
+            .any(|t| matches!(t.limited_by, Some(Why::Yield(20..=22)))),
+        "never yielded to the crossing cars"
+    );
+    assert!(
+        ticks
+            .iter()
+            .any(|t| matches!(t.limited_by, Some(Why::StopSign(_)))),
+        "stopped at the sign"
+    );
+    let end = ticks.last().unwrap();
+    assert!(end.s > 90.0, "crossed the junction: {end:?}");
+}
