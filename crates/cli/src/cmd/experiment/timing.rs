@@ -60,6 +60,8 @@ pub struct AgentTiming {
 pub struct Timing {
     pub log: String,
     pub frames: usize,
+    /// The BEV as the agent gets it: `224×224` (the network view) or `1000×800`.
+    pub bev_size: String,
     pub threads: String,
     pub bev: Stats,
     pub agents: Vec<AgentTiming>,
@@ -111,6 +113,11 @@ pub fn measure(
         Map::from_file(&map_path).with_context(|| format!("loading {}", map_path.display()))?;
     let mut renderer = BevRenderer::new(&map, BevConfig::new(Preset::Faithful));
     let mut img = RgbImage::new(priboot_bev::FULL_COLS, priboot_bev::FULL_ROWS);
+    let network_view = {
+        use priboot_sim::Agent;
+        PribootAgent::new(priboot_agents::priboot::ConstantPolicy::straight(0.0))
+            .wants_network_bev()
+    };
     let mut bev_ms = Vec::new();
     let mut times: Vec<(Vec<f64>, Vec<f64>)> = agents.iter().map(|_| Default::default()).collect();
     while bev_ms.len() < frames {
@@ -120,8 +127,13 @@ pub fn measure(
         else {
             break;
         };
+        // The view the PRIBOOT agent is given in closed loop (`wants_network_bev`).
         let t0 = Instant::now();
-        renderer.render_rgb_into(&f.snapshot, &mut img);
+        if network_view {
+            img = renderer.render_network_rgb(&f.snapshot);
+        } else {
+            renderer.render_rgb_into(&f.snapshot, &mut img);
+        }
         bev_ms.push(t0.elapsed().as_secs_f64() * 1e3);
         let input = StepInputs {
             speed_mps: f.snapshot.ego.velocity.x.hypot(f.snapshot.ego.velocity.y),
@@ -152,6 +164,7 @@ pub fn measure(
     Ok(Timing {
         log: log.display().to_string(),
         frames: bev_ms.len(),
+        bev_size: format!("{}×{}", img.width, img.height),
         threads: std::thread::available_parallelism()
             .map(|n| n.to_string())
             .unwrap_or_else(|_| "?".into()),
@@ -165,6 +178,7 @@ impl Timing {
         json!({
             "log": self.log,
             "frames": self.frames,
+            "bev_size": self.bev_size,
             "cores": self.threads,
             "bev_ms": self.bev.json(),
             "agents": self.agents.iter().map(|a| json!({
@@ -190,6 +204,7 @@ impl Timing {
         Some(Timing {
             log: v["log"].as_str()?.to_string(),
             frames: v["frames"].as_u64()? as usize,
+            bev_size: v["bev_size"].as_str()?.to_string(),
             threads: v["cores"].as_str()?.to_string(),
             bev: Stats::from_json(&v["bev_ms"])?,
             agents,
@@ -228,10 +243,10 @@ impl Timing {
         let _ = writeln!(
             md,
             "\nMilliseconds per step, p50 (mean, p90), over {} frames of `{}` replayed one by one \
-             ({} cores; BEV: the 1000×800 RGB render; network: resize, crop, normalise and the \
+             ({} cores; BEV: the {} RGB view the PRIBOOT agent is given; network: resize, crop, normalise and the \
              forward pass; control: the PRIBOOT rules, hazards and PID). Timings are wall clock \
              on a machine shared with other work.\n",
-            self.frames, self.log, self.threads
+            self.frames, self.log, self.threads, self.bev_size
         );
         md
     }
@@ -250,6 +265,7 @@ mod tests {
         let t = Timing {
             log: "a.pdl".into(),
             frames: 4,
+            bev_size: "224×224".into(),
             threads: "2".into(),
             bev: s,
             agents: vec![AgentTiming {
