@@ -311,6 +311,9 @@ pub fn run_route_with(
         }
         stop_zone = out.active_stop_zone.map(|z| stop_polygon(&z));
         if let Some(end) = out.ended {
+            if end == EndReason::Completed {
+                manager.route_completed();
+            }
             run.end = Some(end);
             break;
         }
@@ -318,20 +321,42 @@ pub fn run_route_with(
             break;
         }
     }
-    if std::env::var_os("PRIBOOT_SIM_DEBUG").is_some() {
+    if let Some(dbg) = std::env::var_os("PRIBOOT_SIM_DEBUG") {
+        // The value is the radius around the ego, metres (40 when not a number).
+        let radius: f64 = dbg.to_str().and_then(|r| r.parse().ok()).unwrap_or(40.0);
         let e = world.ego();
+        for (name, kind, phase) in manager.running() {
+            eprintln!("running {name} ({kind}) phase '{phase}'");
+        }
+        for a in world.scripted() {
+            let d = (a.pose[0] - e.x).hypot(a.pose[1] - e.y);
+            if d < radius {
+                eprintln!(
+                    "scripted {} {} (scenario {}) at {d:.1} m: ({:.1}, {:.1})",
+                    a.id, a.type_id, a.owner, a.pose[0], a.pose[1]
+                );
+            }
+        }
         for v in world.vehicles() {
             let d = (v.pose[0] - e.x).hypot(v.pose[1] - e.y);
-            if d < 40.0 {
+            if d < radius {
                 eprintln!(
-                    "vehicle {} at {:.1} m: speed {:.2} reason {:?} path {} d {:.1}",
-                    v.id, d, v.speed_mps, v.reason, v.path, v.d
+                    "vehicle {} at {:.1} m ({:.1}, {:.1}): speed {:.2} reason {:?} path {} d {:.1} scripted by {:?}",
+                    v.id,
+                    d,
+                    v.pose[0],
+                    v.pose[1],
+                    v.speed_mps,
+                    v.reason,
+                    v.path,
+                    v.d,
+                    v.script.as_ref().map(|s| s.owner)
                 );
             }
         }
         for w in world.walkers() {
             let d = (w.pose[0] - e.x).hypot(w.pose[1] - e.y);
-            if d < 40.0 {
+            if d < radius {
                 eprintln!("walker {} at {:.1} m: {:?}", w.id, d, w.mode);
             }
         }

@@ -2,7 +2,9 @@
 //! cleanly? The table `priboot eval --scenario-table` writes (success rate per type).
 //!
 //! An instance **succeeds** when it triggered, ended by its own end condition (not by its
-//! ScenarioTimeout, not by the route ending first), and no infraction was raised from its
+//! ScenarioTimeout, not by the route failing first) or was still running when the ego
+//! completed the route (Bench2Drive's short routes end before T_Junction's 200 m or
+//! ControlLoss's 110 m do; the ego got through), and no infraction was raised from its
 //! trigger to one second after its end. Route-level judgements that are not tied to a moment
 //! (outside-route-lanes percentage, minimum-speed checkpoints) are not counted against it.
 
@@ -21,7 +23,8 @@ pub struct ScenarioResult {
     pub name: String,
     pub scenario_type: String,
     pub triggered: bool,
-    /// Ended by its own end condition (or timed out) before the route ended.
+    /// Ended by its own end condition (or timed out) before the route ended, or was still
+    /// running when the ego completed the route.
     pub ended: bool,
     pub timed_out: bool,
     /// Infractions raised while it ran (kinds), in order.
@@ -62,7 +65,7 @@ pub fn judge(outcomes: &[ScenarioOutcome], infractions: &[Infraction]) -> Vec<Sc
                 name: o.name.clone(),
                 scenario_type: o.scenario_type.clone(),
                 triggered: o.triggered_s.is_some(),
-                ended: o.ended_s.is_some(),
+                ended: o.ended_s.is_some() || o.route_completed,
                 timed_out: o.timed_out,
                 infractions: hits,
             }
@@ -124,7 +127,7 @@ pub fn markdown(table: &BTreeMap<String, TypeStats>, agent: &str, source: &str) 
     let _ = writeln!(
         md,
         "Scenario outcomes of `{agent}` on {source}. Success = triggered, ended by its own end \
-         condition, no ScenarioTimeout, and no infraction from its trigger to {GRACE_S} s after \
+         condition (or still running when the route was completed), no ScenarioTimeout, and no infraction from its trigger to {GRACE_S} s after \
          its end (outside-lanes and min-speed are route-level and not counted).\n"
     );
     let _ = writeln!(
@@ -186,6 +189,7 @@ mod tests {
             ended_s: t1,
             timed_out,
             error: None,
+            route_completed: false,
         }
     }
 
@@ -226,5 +230,14 @@ mod tests {
         assert_eq!((s.instances, s.triggered, s.timed_out), (3, 2, 1));
         assert_eq!(s.success_rate(), Some(0.0));
         assert!(markdown(&t, "autopilot", "x").contains("| Accident | 3 | 2 | 0 | 0 % | 1 |"));
+    }
+
+    #[test]
+    fn running_at_route_completion_counts_as_got_through_unless_an_infraction() {
+        let mut o = outcome(Some(1.0), None, false);
+        o.route_completed = true;
+        assert!(judge(std::slice::from_ref(&o), &[])[0].succeeded());
+        let hit = judge(&[o], &[inf(InfractionKind::CollisionLayout, 30.0)]);
+        assert!(!hit[0].succeeded());
     }
 }

@@ -5,7 +5,8 @@
 //! 1. kept only if its trigger point lies on the route (`is_scenario_at_route`, done by the
 //!    caller) and its type is implemented ([`build`]); else reported as skipped, by name;
 //! 2. **built** (`Scenario::setup`: actors spawned) once the ego is within
-//!    [`INIT_THRESHOLD_M`] of the trigger point (`RouteScenario.INIT_THRESHOLD`);
+//!    [`INIT_THRESHOLD_M`] of the trigger point (`RouteScenario.INIT_THRESHOLD`) and at
+//!    most [`INIT_ROUTE_MAX_M`] before it along the route (ours: for routes that revisit);
 //! 3. **triggered** when the ego comes within [`TRIGGER_DISTANCE_M`] of the trigger point
 //!    (`ScenarioTriggerer` with `DIST_THRESHOLD`), or passes it along the route (our
 //!    tolerance: an ego that swerved around an obstacle would otherwise never trigger it);
@@ -34,6 +35,10 @@ use rand_chacha::ChaCha8Rng;
 
 /// Scenarios are built when the ego is this close (straight line) to their trigger point.
 pub const INIT_THRESHOLD_M: f64 = 500.0;
+/// ... and at most this far from it along the route ahead. LB2.0 tests the straight line only;
+/// its routes do not come back to where they have been, but generated routes on small towns
+/// do, and a scenario built for a later pass would stand in the ego's way on an earlier one.
+pub const INIT_ROUTE_MAX_M: f64 = 1000.0;
 /// A scenario triggers when the ego is this close to its trigger point (LB `DIST_THRESHOLD`).
 pub const TRIGGER_DISTANCE_M: f64 = 2.0;
 /// LB2.0's `ScenarioTimeout` for blocking scenarios, seconds.
@@ -212,6 +217,9 @@ pub struct ScenarioOutcome {
     pub timed_out: bool,
     /// Set-up error (the scenario was dropped).
     pub error: Option<String>,
+    /// Still running when the ego completed the route (the Leaderboard then stops every
+    /// scenario): the ego got through it, its own end condition just lay past the route's end.
+    pub route_completed: bool,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -235,6 +243,20 @@ struct Entry {
 pub struct ScenarioManager {
     entries: Vec<Entry>,
     hooks: Vec<ScenarioHook>,
+    /// Route metres from the start to each route point.
+    cum_m: Vec<f64>,
+}
+
+fn cumulative_m(route: &[RoutePoint]) -> Vec<f64> {
+    let mut cum = Vec::with_capacity(route.len());
+    let mut acc = 0.0;
+    for (i, p) in route.iter().enumerate() {
+        if i > 0 {
+            acc += p.location().distance(&route[i - 1].location());
+        }
+        cum.push(acc);
+    }
+    cum
 }
 
 /// A route scenario that will not act, with why.
@@ -289,6 +311,7 @@ impl ScenarioManager {
                     ended_s: None,
                     timed_out: false,
                     error: None,
+                    route_completed: false,
                 },
                 config: cfg.clone(),
                 trigger_index,
@@ -301,6 +324,7 @@ impl ScenarioManager {
             ScenarioManager {
                 entries,
                 hooks: Vec::new(),
+                cum_m: cumulative_m(route),
             },
             skipped,
         )
@@ -311,6 +335,7 @@ impl ScenarioManager {
         ScenarioManager {
             entries: Vec::new(),
             hooks: Vec::new(),
+            cum_m: Vec::new(),
         }
     }
 
@@ -332,8 +357,14 @@ impl ScenarioManager {
             }
             let t = e.config.trigger.location;
             let dist = (t.x - ex).hypot(t.y - ey);
-            if e.phase == Phase::Pending && dist >= INIT_THRESHOLD_M {
-                continue;
+            if e.phase == Phase::Pending {
+                let along = match (self.cum_m.get(e.trigger_index), self.cum_m.get(route_index)) {
+                    (Some(t), Some(h)) => t - h,
+                    _ => 0.0,
+                };
+                if dist >= INIT_THRESHOLD_M || along > INIT_ROUTE_MAX_M {
+                    continue;
+                }
             }
             let id = k as u32;
             let triggered_s = e.outcome.triggered_s.unwrap_or(time_s);
@@ -400,6 +431,16 @@ impl ScenarioManager {
             }
         }
         &self.hooks
+    }
+
+    /// The ego completed the route: marks the scenarios still running (e.g. T_Junction's
+    /// 200 m or ControlLoss's 110 m reaching past a short route's end).
+    pub fn route_completed(&mut self) {
+        for e in &mut self.entries {
+            if e.phase == Phase::Running {
+                e.outcome.route_completed = true;
+            }
+        }
     }
 
     /// Outcomes so far, in route-file order.
