@@ -273,14 +273,20 @@ impl Agent for Expert {
                     continue;
                 };
                 if st.gap < 2.0 && t.speed() < MOVING_MPS {
-                    let narrow = about_to_hit(
-                        std::slice::from_ref(t),
-                        [e.x, e.y, e.yaw_deg],
-                        0.0,
-                        hl - 0.4,
-                        hw - 0.1,
-                    );
-                    if narrow.is_none() {
+                    // Either along the heading or along the path (where the steering
+                    // takes it), the first half metre must be clear.
+                    let path_yaw = path.pose_at(ego.s, offset.at(ego.s)).1.to_degrees();
+                    let clear = |yaw: f64| {
+                        about_to_hit(
+                            std::slice::from_ref(t),
+                            [e.x, e.y, yaw],
+                            0.0,
+                            hl - 0.4,
+                            hw - 0.1,
+                        )
+                        .is_none()
+                    };
+                    if clear(e.yaw_deg) || clear(path_yaw) {
                         *st = Stop {
                             gap: 3.0,
                             v_lead: 0.0,
