@@ -1,8 +1,14 @@
 //! `priboot demo`: the embedded default end to end, on a fresh machine with no CARLA files.
 
+#[cfg(feature = "torch")]
+#[path = "demo_priboot.rs"]
+mod priboot;
+
 use super::{eval, map, routes};
 use anyhow::Context;
 use clap::{Args, Parser};
+#[cfg(feature = "torch")]
+use priboot::PribootPart;
 use priboot_scoring::{load_results, merge, report, ScoringRules};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -13,8 +19,12 @@ use std::time::Instant;
 /// the Leaderboard 2.0 criteria, prints the score table (DS, IRS, RC, IP, per-km infractions)
 /// and writes a Markdown report with the pictures into the output folder.
 ///
+/// Built with `--features torch` it then collects expert demonstrations on short training
+/// routes of the same town, trains a small PRIBOOT model (EfficientNet-Lite0) for a few
+/// epochs on the CPU, drives the first demo route(s) with the PRIBOOT agent, adds its row
+/// to the table and writes a replay GIF with the agent's debug overlay.
+///
 /// Everything is seeded: the same options give the same town, routes and scores.
-/// (The PRIBOOT network's part of the demo comes with the training issue.)
 #[derive(Args)]
 #[command(verbatim_doc_comment)]
 pub struct DemoArgs {
@@ -39,7 +49,31 @@ pub struct DemoArgs {
     /// Skip the BEV replay GIFs (faster)
     #[arg(long)]
     pub no_gif: bool,
+    /// Torch build: expert training routes (short: a training step costs ~0.15 s per
+    /// sample on two cores)
+    #[arg(long, default_value_t = 4)]
+    pub train_routes: usize,
+    /// Torch build: length of each training route
+    #[arg(long, default_value = "100m")]
+    pub train_route_length: String,
+    /// Torch build: training epochs
+    #[arg(long, default_value_t = 2)]
+    pub train_epochs: u64,
+    /// Torch build: demo routes PRIBOOT drives (the first ones)
+    #[arg(long, default_value_t = 1)]
+    pub priboot_routes: usize,
+    /// Torch build: PRIBOOT's routes end after this many simulated seconds
+    #[arg(long, default_value_t = 120.0)]
+    pub priboot_max_s: f64,
+    /// Torch build: Lite0 ImageNet weights (default: $PRIBOOT_LITE0_WEIGHTS, which
+    /// `source <(scripts/setup_torch.sh --env)` sets); without them from scratch
+    #[arg(long)]
+    pub backbone_weights: Option<PathBuf>,
 }
+
+/// The torch-free build has no PRIBOOT part.
+#[cfg(not(feature = "torch"))]
+pub struct PribootPart;
 
 #[derive(clap::Parser)]
 struct EvalCommand {
@@ -47,8 +81,11 @@ struct EvalCommand {
     args: eval::EvalArgs,
 }
 
+/// Steps of the demo: five, and one more for PRIBOOT in torch builds.
+const STEPS: usize = if cfg!(feature = "torch") { 6 } else { 5 };
+
 fn step(n: usize, what: &str) {
-    println!("\n[{n}/5] {what}");
+    println!("\n[{n}/{STEPS}] {what}");
 }
 
 pub fn run(a: DemoArgs) -> anyhow::Result<()> {
@@ -113,10 +150,24 @@ pub fn run(a: DemoArgs) -> anyhow::Result<()> {
     let parsed = EvalCommand::try_parse_from(argv).context("building the eval arguments")?;
     eval::run(parsed.args)?;
 
-    step(5, "writing the report");
+    #[cfg(feature = "torch")]
+    let pri = {
+        step(
+            5,
+            "PRIBOOT: expert demonstrations, a small Lite0 model trained on the CPU, driving",
+        );
+        Some(priboot::run(&a, out, &town, &route_file)?)
+    };
+    #[cfg(not(feature = "torch"))]
+    let pri: Option<PribootPart> = None;
+
+    step(STEPS, "writing the report");
     let report_path = out.join("report.md");
-    std::fs::write(&report_path, report_markdown(&a, &results, &replay)?)
-        .with_context(|| format!("writing {}", report_path.display()))?;
+    std::fs::write(
+        &report_path,
+        report_markdown(&a, &results, &replay, pri.as_ref())?,
+    )
+    .with_context(|| format!("writing {}", report_path.display()))?;
     println!(
         "\ndemo done in {:.0} s: {} (town {}, routes {}, results {}, replays {})",
         t0.elapsed().as_secs_f64(),
@@ -129,7 +180,12 @@ pub fn run(a: DemoArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn report_markdown(a: &DemoArgs, results: &Path, replay: &Path) -> anyhow::Result<String> {
+fn report_markdown(
+    a: &DemoArgs,
+    results: &Path,
+    replay: &Path,
+    pri: Option<&PribootPart>,
+) -> anyhow::Result<String> {
     let eval = merge(vec![load_results(results)?], false)?;
     let (routes, global) = eval.score(ScoringRules::default());
     let mut md = String::new();
@@ -143,8 +199,29 @@ fn report_markdown(a: &DemoArgs, results: &Path, replay: &Path) -> anyhow::Resul
     );
     let _ = writeln!(
         md,
-        "Command: `priboot demo --size {} --seed {} --routes {} --route-length {}`\n",
-        a.size, a.seed, a.routes, a.route_length
+        "Command: `priboot demo --size {} --seed {} --routes {} --route-length {}{}`{}\n",
+        a.size,
+        a.seed,
+        a.routes,
+        a.route_length,
+        if a.no_gif { " --no-gif" } else { "" },
+        if cfg!(feature = "torch") {
+            format!(
+                " (torch build; PRIBOOT options: `--train-routes {} --train-route-length {} \
+                 --train-epochs {} --priboot-routes {} --priboot-max-s {}`{})",
+                a.train_routes,
+                a.train_route_length,
+                a.train_epochs,
+                a.priboot_routes,
+                a.priboot_max_s,
+                a.backbone_weights
+                    .as_ref()
+                    .map(|w| format!(", `--backbone-weights {}`", w.display()))
+                    .unwrap_or_default()
+            )
+        } else {
+            String::new()
+        }
     );
     let _ = writeln!(md, "![town](town.png)\n\n## Scores\n");
     md.push_str(&report::global_table("autopilot", &global).to_markdown());
@@ -169,5 +246,104 @@ fn report_markdown(a: &DemoArgs, results: &Path, replay: &Path) -> anyhow::Resul
             );
         }
     }
+    match pri {
+        #[cfg(feature = "torch")]
+        Some(p) => priboot_section(&mut md, a, &eval, p)?,
+        _ => {
+            let _ = writeln!(
+                md,
+                "\n## PRIBOOT\n\nNot in this build: the PRIBOOT part (demonstrations, a small model \
+                 trained on the CPU, driving, replay with the agent's overlay) needs libtorch. Set \
+                 it up once with `.ci/torch_tests.sh` (or `scripts/setup_torch.sh`), then run \
+                 `source <(scripts/setup_torch.sh --env) && cargo run --release -p priboot-cli \
+                 --features torch -- demo` (the env: `LIBTORCH_USE_PYTORCH=1`, the torch venv on \
+                 `PATH` and its `torch/lib` on `LD_LIBRARY_PATH`)."
+            );
+        }
+    }
     Ok(md)
+}
+
+/// Autopilot's records of the routes PRIBOOT drove, scored alone (same routes, same seeds).
+#[cfg(feature = "torch")]
+fn same_routes(eval: &priboot_scoring::Evaluation, ids: &[String]) -> priboot_scoring::Evaluation {
+    let mut e = eval.clone();
+    e.records.retain(|r| {
+        ids.iter()
+            .any(|id| r.route_id.starts_with(&format!("RouteScenario_{id}_")))
+    });
+    e.planned_routes = e.records.len() as u64;
+    e
+}
+
+#[cfg(feature = "torch")]
+fn priboot_section(
+    md: &mut String,
+    a: &DemoArgs,
+    autopilot: &priboot_scoring::Evaluation,
+    p: &PribootPart,
+) -> anyhow::Result<()> {
+    let pe = merge(vec![load_results(&p.results)?], false)?;
+    let (routes, global) = pe.score(ScoringRules::default());
+    let (_, ap) = same_routes(autopilot, &p.route_ids).score(ScoringRules::default());
+    let mut table = report::global_table("autopilot (same routes, no time cap)", &ap);
+    table
+        .rows
+        .extend(report::global_table("priboot", &global).rows);
+    let _ = writeln!(md, "\n## PRIBOOT\n");
+    let _ = writeln!(
+        md,
+        "Expert demonstrations on {} training routes of {} in the same town (`train_routes.xml`, \
+         `data/`; short, because a training step costs ~0.15 s per sample on two cores), {}; \
+         EfficientNet-Lite0 PRIBOOT {} trained for {} epochs on the CPU (`train/`, config \
+         `train_config.json`, curves `train/curves.png`); the agent (controllers, safety \
+         heuristic, red-light override) on the best checkpoint drove demo route(s) {}, each \
+         stopped after {:.0} simulated seconds.\n",
+        a.train_routes,
+        a.train_route_length,
+        p.train_samples,
+        match &p.weights {
+            Some(w) => format!("from ImageNet weights ({})", w.display()),
+            None => "from scratch (no Lite0 weights found: PRIBOOT_LITE0_WEIGHTS)".to_string(),
+        },
+        a.train_epochs,
+        p.route_ids.join(", "),
+        a.priboot_max_s
+    );
+    let _ = writeln!(
+        md,
+        "**Read these numbers for what they are**: a network trained for minutes on a few \
+         hundred metres of driving is not a good driver, and a route cut at {:.0} s cannot \
+         reach a high route completion. This part shows the pipeline end to end (collect, \
+         train, drive, score, replay); the paper's comparison is `priboot experiment paper`.\n",
+        a.priboot_max_s
+    );
+    md.push_str(&table.to_markdown());
+    let _ = writeln!(md, "\n");
+    md.push_str(&report::per_route_table(&routes).to_markdown());
+    let _ = writeln!(md, "\nWall time per stage:\n");
+    for (stage, s) in &p.seconds {
+        let _ = writeln!(md, "- {stage}: {s:.0} s");
+    }
+    let _ = writeln!(md, "\nReplays:\n");
+    for r in &routes {
+        let png = format!("replay_priboot/{}.png", r.route_id);
+        if a.output.join(&png).exists() {
+            let _ = writeln!(md, "- {}: ![{0}]({png})", r.route_id);
+        }
+    }
+    if let Some(g) = &p.gif {
+        let rel = g.strip_prefix(&a.output).unwrap_or(g);
+        let _ = writeln!(
+            md,
+            "- BEV replay with the agent's debug overlay: [{0}]({0}) (white: the network's \
+             waypoints, cyan: the followed ones when creeping, yellow: the aim point; the bar \
+             along the top is the desired speed, full width 10 m/s, coloured by the rule that \
+             fired: green drive, blue PID brake, orange slow-down, magenta/pink/brown \
+             emergency stop for a vehicle/pedestrian/construction, red/yellow light, cyan \
+             creep, white policy error)",
+            rel.display()
+        );
+    }
+    Ok(())
 }
