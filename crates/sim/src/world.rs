@@ -466,7 +466,18 @@ impl World {
                 },
             );
         }
-        if let Some(lp) = self.ego_lane {
+        // The ego blocks the lane it drives along; an ego crossing a lane (inside a junction
+        // the nearest centre line may be a crossing connector) does not make the cars on it
+        // queue behind it as their leader: that froze both (the ego waiting for the car,
+        // the car for the ego). Cars still yield to it in junctions and never drive into it.
+        let aligned = self.ego_lane.filter(|lp| {
+            let p = g.path(lp.path);
+            let seg = lp.seg.min(p.seg_yaw_deg.len().saturating_sub(1));
+            p.seg_yaw_deg.get(seg).is_some_and(|&yaw| {
+                crate::lanes::angle_diff_deg(yaw, self.ego.yaw_deg).abs() < 45.0
+            })
+        });
+        if let Some(lp) = aligned {
             self.occupancy.push(
                 lp.path,
                 Occupant {
