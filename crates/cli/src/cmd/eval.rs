@@ -21,7 +21,8 @@ pub struct EvalArgs {
     /// Folder holding <Town>.xodr for the routes' towns
     #[arg(long)]
     pub maps: PathBuf,
-    /// Agent to drive: autopilot (CARLA's BasicAgent at 30 km/h) or standstill
+    /// Agent to drive: autopilot (CARLA's BasicAgent at 30 km/h, the paper's baseline), expert
+    /// (the privileged demonstrator) or standstill
     #[arg(long, default_value = "autopilot")]
     pub agent: String,
     /// Results JSON to write (Leaderboard layout)
