@@ -498,8 +498,11 @@ impl World {
                 continue;
             };
             let half_width = 0.5 * g.path(lp.path).width;
-            if lp.lateral.abs() > half_width + a.extent[1] - 0.3 {
-                continue; // beside the lane, not in it
+            // Traffic queues behind what takes over a metre of its lane (a car passes what
+            // merely touches the edge: a parked car on a narrow shoulder must not stop a
+            // lane, and the junction behind it, for the whole route).
+            if lp.lateral.abs() > half_width + a.extent[1] - 1.0 {
+                continue; // beside the lane, or barely in it
             }
             if a.class == ActorClass::Pedestrian {
                 self.crossing.push(CrossingWalker {
