@@ -43,6 +43,8 @@ pub struct Vehicle {
     /// Pose: x, y, z, yaw (degrees).
     pub pose: [f64; 4],
     stop_wait_s: f64,
+    /// Seconds standing behind a scenario actor (a parked or crashed car in its lane).
+    pub(crate) blocked_by_scenario_s: f64,
     /// What limited the last step (for diagnostics).
     pub reason: Reason,
     /// Approach path whose stop sign this vehicle has already honoured.
@@ -300,6 +302,7 @@ pub fn new_vehicle(
         plan: Vec::with_capacity(PLAN_LEN + 1),
         pose: [pt[0], pt[1], pt[2], yaw],
         stop_wait_s: 0.0,
+        blocked_by_scenario_s: 0.0,
         reason: Reason::Free,
         stopped_for: None,
         script: None,

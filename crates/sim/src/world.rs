@@ -25,6 +25,8 @@ pub const DT_S: f64 = 0.05;
 pub const EGO_ID: u64 = 1;
 /// Occupant id of scenario actors in the lane occupancy lists.
 const SCRIPTED_SLOT: u32 = u32::MAX - 1;
+/// Seconds a background car waits behind a standing scenario actor before it is respawned.
+const GIVE_UP_BEHIND_SCENARIO_S: f64 = 20.0;
 
 /// World parameters.
 #[derive(Clone, Debug, PartialEq)]
@@ -538,6 +540,21 @@ impl World {
         };
         let mut dead = Vec::new();
         for (i, v) in self.vehicles.iter_mut().enumerate() {
+            // A background car that has stood behind a scenario actor for a while gives up
+            // and is respawned elsewhere (CARLA's traffic changes lanes around it; ours
+            // cannot, and the queue would grow back into the junctions behind it).
+            if v.script.is_none()
+                && v.speed_mps < 0.1
+                && v.reason == traffic::Reason::Leader(SCRIPTED_SLOT)
+            {
+                v.blocked_by_scenario_s += dt;
+            } else {
+                v.blocked_by_scenario_s = 0.0;
+            }
+            if v.blocked_by_scenario_s > GIVE_UP_BEHIND_SCENARIO_S {
+                dead.push(i);
+                continue;
+            }
             let r = traffic::update_vehicle(
                 &ctx,
                 &mut self.occupancy,
