@@ -69,6 +69,9 @@ pub struct DemoArgs {
     /// `source <(scripts/setup_torch.sh --env)` sets); without them from scratch
     #[arg(long)]
     pub backbone_weights: Option<PathBuf>,
+    /// Torch build: drive this PRIBOOT checkpoint instead of collecting and training one
+    #[arg(long)]
+    pub checkpoint: Option<PathBuf>,
 }
 
 /// The torch-free build has no PRIBOOT part.
@@ -216,7 +219,8 @@ fn report_markdown(
                 a.priboot_max_s,
                 a.backbone_weights
                     .as_ref()
-                    .map(|w| format!(", `--backbone-weights {}`", w.display()))
+                    .or(a.checkpoint.as_ref())
+                    .map(|w| format!(", `{}`", w.display()))
                     .unwrap_or_default()
             )
         } else {
@@ -291,7 +295,17 @@ fn priboot_section(
         .rows
         .extend(report::global_table("priboot", &global).rows);
     let _ = writeln!(md, "\n## PRIBOOT\n");
-    let _ = writeln!(
+    if let Some(c) = &a.checkpoint {
+        let _ = writeln!(
+            md,
+            "The PRIBOOT agent on the given checkpoint `{}` (no demonstrations or training in \
+             this run) drove demo route(s) {}, each stopped after {:.0} simulated seconds.\n",
+            c.display(),
+            p.route_ids.join(", "),
+            a.priboot_max_s
+        );
+    } else {
+        let _ = writeln!(
         md,
         "Expert demonstrations on {} training routes of {} in the same town (`train_routes.xml`, \
          `data/`; short, because a training step costs ~0.15 s per sample on two cores), {}; \
@@ -310,6 +324,7 @@ fn priboot_section(
         p.route_ids.join(", "),
         a.priboot_max_s
     );
+    }
     let _ = writeln!(
         md,
         "**Read these numbers for what they are**: a network trained for minutes on a few \

@@ -130,88 +130,21 @@ pub fn run(
     demo_routes: &Path,
 ) -> anyhow::Result<PribootPart> {
     let mut seconds = Vec::new();
-    let train_routes = out.join("train_routes.xml");
-    let data = out.join("data");
     let train_dir = out.join("train");
     let results = out.join("results_priboot.json");
 
-    // Short training routes: a 1 km demo route is ~3k frames at 20 Hz, and a training step
-    // costs ~0.15 s per sample on two cores.
-    let t = Instant::now();
-    routes::generate::run(routes::generate::GenerateArgs {
-        map: town.to_path_buf(),
-        count: a.train_routes,
-        length: a.train_route_length.clone(),
-        seed: a.seed + 1000,
-        spacing: 80.0,
-        first_id: 100,
-        scenarios: false,
-        scenario_gap: "150-400".into(),
-        scenario_types: None,
-        output: train_routes.clone(),
-    })?;
-    // A rerun starts the data and the model afresh (train refuses a folder holding a run).
-    for d in [&data, &train_dir] {
-        if d.exists() {
-            std::fs::remove_dir_all(d).with_context(|| format!("clearing {}", d.display()))?;
-        }
-    }
-    collect::run(collect::CollectArgs {
-        routes: train_routes.clone(),
-        maps: out.to_path_buf(),
-        agent: "expert".into(),
-        output: data.clone(),
-        routes_subset: None,
-        jobs: a.jobs,
-        seed: a.seed,
-        vehicles: WorldConfig::default().vehicles,
-        walkers: WorldConfig::default().walkers,
-        skip_missing_maps: false,
-        resume: false,
-    })?;
-    seconds.push(("expert demonstrations", t.elapsed().as_secs_f64()));
-
-    let t = Instant::now();
     let weights = lite0_weights(a);
-    let mut cfg = serde_json::json!({
-        "model": { "backbone": "efficientnet_lite0" },
-        "epochs": a.train_epochs,
-        "batch_size": 32,
-        "patience": 30,
-    });
-    if let Some(w) = &weights {
-        cfg["backbone_weights"] = serde_json::json!(w);
-    }
-    let cfg_path = out.join("train_config.json");
-    std::fs::write(&cfg_path, serde_json::to_string_pretty(&cfg)? + "\n")
-        .with_context(|| format!("writing {}", cfg_path.display()))?;
-    train::run(train::TrainArgs {
-        data: vec![data.clone()],
-        config: Some(cfg_path),
-        output: train_dir.clone(),
-        resume: false,
-        device: "cpu".into(),
-        epochs: None,
-        maps: Some(out.to_path_buf()),
-        val_fraction: 0.25,
-        val_routes: None,
-        no_augment: false,
-        threads: 2,
-        loader_threads: 2,
-        quiet: false,
-    })?;
-    seconds.push(("training", t.elapsed().as_secs_f64()));
-    let data_cfg: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(train_dir.join("data_config.json"))
-            .context("reading the run's data_config.json")?,
-    )?;
-    let train_samples = format!(
-        "{} training and {} validation samples",
-        data_cfg["train_samples"], data_cfg["val_samples"]
-    );
-
+    let (checkpoint, train_samples) = match &a.checkpoint {
+        Some(c) => (
+            c.clone(),
+            format!("none (the given checkpoint {})", c.display()),
+        ),
+        None => {
+            let samples = collect_and_train(a, out, town, &weights, &mut seconds)?;
+            (train_dir.join("best"), samples)
+        }
+    };
     let t = Instant::now();
-    let checkpoint = train_dir.join("best");
     let device = priboot_model::tch::Device::Cpu;
     priboot_model::set_threads(2);
     TorchPolicy::load(&checkpoint, device)?;
@@ -284,4 +217,93 @@ pub fn run(
         seconds,
         weights,
     })
+}
+
+/// Expert demonstrations on short training routes, then a small Lite0 model trained on
+/// them; returns the sample counts.
+fn collect_and_train(
+    a: &DemoArgs,
+    out: &Path,
+    town: &Path,
+    weights: &Option<PathBuf>,
+    seconds: &mut Vec<(&'static str, f64)>,
+) -> anyhow::Result<String> {
+    let train_routes = out.join("train_routes.xml");
+    let data = out.join("data");
+    let train_dir = out.join("train");
+    // Short training routes: a 1 km demo route is ~3k frames at 20 Hz, and a training step
+    // costs ~0.15 s per sample on two cores.
+    let t = Instant::now();
+    routes::generate::run(routes::generate::GenerateArgs {
+        map: town.to_path_buf(),
+        count: a.train_routes,
+        length: a.train_route_length.clone(),
+        seed: a.seed + 1000,
+        spacing: 80.0,
+        first_id: 100,
+        scenarios: false,
+        scenario_gap: "150-400".into(),
+        scenario_types: None,
+        output: train_routes.clone(),
+    })?;
+    // A rerun starts the data and the model afresh (train refuses a folder holding a run).
+    for d in [&data, &train_dir] {
+        if d.exists() {
+            std::fs::remove_dir_all(d).with_context(|| format!("clearing {}", d.display()))?;
+        }
+    }
+    collect::run(collect::CollectArgs {
+        routes: train_routes.clone(),
+        maps: out.to_path_buf(),
+        agent: "expert".into(),
+        output: data.clone(),
+        routes_subset: None,
+        jobs: a.jobs,
+        seed: a.seed,
+        vehicles: WorldConfig::default().vehicles,
+        walkers: WorldConfig::default().walkers,
+        skip_missing_maps: false,
+        resume: false,
+    })?;
+    seconds.push(("expert demonstrations", t.elapsed().as_secs_f64()));
+
+    let t = Instant::now();
+    let mut cfg = serde_json::json!({
+        "model": { "backbone": "efficientnet_lite0" },
+        "epochs": a.train_epochs,
+        "batch_size": 32,
+        "patience": 30,
+    });
+    if let Some(w) = weights {
+        cfg["backbone_weights"] = serde_json::json!(w);
+    }
+    let cfg_path = out.join("train_config.json");
+    std::fs::write(&cfg_path, serde_json::to_string_pretty(&cfg)? + "\n")
+        .with_context(|| format!("writing {}", cfg_path.display()))?;
+    train::run(train::TrainArgs {
+        data: vec![data.clone()],
+        config: Some(cfg_path),
+        output: train_dir.clone(),
+        resume: false,
+        device: "cpu".into(),
+        epochs: None,
+        maps: Some(out.to_path_buf()),
+        val_fraction: 0.25,
+        val_routes: None,
+        no_augment: false,
+        threads: 2,
+        loader_threads: 2,
+        quiet: false,
+    })?;
+    seconds.push(("training", t.elapsed().as_secs_f64()));
+    let data_cfg: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(train_dir.join("data_config.json"))
+            .context("reading the run's data_config.json")?,
+    )?;
+    let train_samples = format!(
+        "{} training and {} validation samples",
+        data_cfg["train_samples"], data_cfg["val_samples"]
+    );
+
+    Ok(train_samples)
 }
