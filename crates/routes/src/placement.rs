@@ -53,6 +53,9 @@ enum Setting {
         lights: Lights,
         needs: Needs,
     },
+    /// As `Straight`, plus a parking or shoulder lane on the right wide enough for a car
+    /// (2.2 m): a car parked on a narrow shoulder would stand in the ego lane.
+    ParkingSpace { clear_m: u32 },
     /// A curve of at least 30° within 100 m, with an opposite lane.
     CurveWithOppositeLane,
 }
@@ -154,7 +157,7 @@ const PLACEABLE: &[(&str, Setting, f64)] = &[
         Setting::SameDirectionLane { clear_m: 150 },
         160.0,
     ),
-    ("ParkingCutIn", Setting::Straight { clear_m: 60 }, 80.0),
+    ("ParkingCutIn", Setting::ParkingSpace { clear_m: 60 }, 80.0),
     (
         "YieldToEmergencyVehicle",
         Setting::SameDirectionLane { clear_m: 250 },
@@ -481,6 +484,14 @@ fn fits(
     let clear = |m: u32| a.to_junction_m >= m as f64 && cum[cum.len() - 1] - cum[i] >= m as f64;
     match setting {
         Setting::Straight { clear_m } => clear(clear_m).then_some(i),
+        Setting::ParkingSpace { clear_m } => {
+            let space = map.right_lane(wp).is_some_and(|r| {
+                r.lane_type
+                    .intersects(LaneType::PARKING | LaneType::SHOULDER)
+                    && r.lane_width >= 2.2
+            });
+            (clear(clear_m) && space).then_some(i)
+        }
         Setting::SameDirectionLane { clear_m } => {
             (clear(clear_m) && a.same_direction_lane).then_some(i)
         }
