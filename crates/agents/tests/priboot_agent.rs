@@ -51,7 +51,11 @@ fn drives_a_town01_route_start_and_records_every_tick() {
     // It starts from rest and gets going under the controller.
     assert!(log.iter().any(|r| r.rule == Rule::Drive));
     assert!(last.speed_mps > 2.0, "speed {}", last.speed_mps);
-    assert!(run.record.scores.score_route > 0.0, "{:?}", run.record.scores);
+    assert!(
+        run.record.scores.score_route > 0.0,
+        "{:?}",
+        run.record.scores
+    );
     // A fresh route starts a fresh log.
     agent.setup(&dense.points);
     assert!(agent.debug_log().is_empty());
