@@ -5,20 +5,43 @@ use std::process::Command;
 #[test]
 fn tiny_demo_writes_a_report_whose_results_rescore_identically() {
     let dir = std::env::temp_dir().join(format!("priboot-demo-{}", std::process::id()));
-    let out = Command::new(env!("CARGO_BIN_EXE_priboot"))
-        .args([
-            "demo",
-            "--size",
-            "600m",
-            "--routes",
-            "1",
-            "--route-length",
-            "300m",
-        ])
-        .args(["--no-gif", "--jobs", "1", "-o"])
-        .arg(&dir)
-        .output()
-        .expect("run priboot demo");
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_priboot"));
+    cmd.args([
+        "demo",
+        "--size",
+        "600m",
+        "--routes",
+        "1",
+        "--route-length",
+        "300m",
+    ])
+    .args(["--no-gif", "--jobs", "1"]);
+    if cfg!(feature = "torch") {
+        // The torch build's PRIBOOT part, without the minutes of CPU training: an untrained
+        // checkpoint drives a few seconds (training itself is tested in the model crate).
+        let ckpt = std::env::temp_dir().join(format!("priboot-demo-ckpt-{}", std::process::id()));
+        let init = Command::new(env!("CARGO_BIN_EXE_priboot"))
+            .args([
+                "model",
+                "init",
+                "--backbone",
+                "lite0",
+                "--from-scratch",
+                "-o",
+            ])
+            .arg(&ckpt)
+            .output()
+            .expect("run priboot model init");
+        assert!(
+            init.status.success(),
+            "{}",
+            String::from_utf8_lossy(&init.stderr)
+        );
+        cmd.arg("--checkpoint")
+            .arg(&ckpt)
+            .args(["--priboot-max-s", "3"]);
+    }
+    let out = cmd.arg("-o").arg(&dir).output().expect("run priboot demo");
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
         out.status.success(),
