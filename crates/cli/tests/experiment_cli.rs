@@ -26,6 +26,13 @@ fn run(dir: &std::path::Path) -> (bool, String, String) {
 
 #[test]
 fn tiny_experiment_writes_the_report_and_resumes() {
+    if cfg!(feature = "torch") {
+        // The torch build would train three networks on CPU in a debug build (tens of
+        // minutes); training and resume are tested in the model crate, the pipeline here in
+        // the torch-free build.
+        eprintln!("skipped in the torch build: it would train three networks");
+        return;
+    }
     let dir = std::env::temp_dir().join(format!("priboot-experiment-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let (ok, stdout, stderr) = run(&dir);
