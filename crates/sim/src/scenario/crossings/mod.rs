@@ -6,6 +6,7 @@
 
 pub mod group;
 pub mod mover;
+pub mod sequence;
 pub mod side;
 pub mod sides;
 

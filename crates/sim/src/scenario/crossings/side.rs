@@ -10,20 +10,16 @@
 //! trigger, background traffic on the route up to `distance` + 10 m (+ 15 m for the
 //! parking version) is removed (`LeaveSpaceInFront`).
 
-use super::mover::Crossing;
+use super::sequence::{CrossingPlan, CrossingSequence};
 use super::sides::{blocker_extent, pick_car, pick_walker, towards_sidewalk, WALKER};
-use crate::scenario::junctions::geometry::{clear_route_ahead, route_distance};
-use crate::scenario::support::{ahead, ego_within, param_f64, param_side, trigger_waypoint, Side};
+use crate::scenario::junctions::geometry::clear_route_ahead;
+use crate::scenario::support::{ahead, param_f64, param_side, trigger_waypoint, Side};
 use crate::scenario::{Scenario, ScenarioCtx, ScenarioError, Status};
 use priboot_map::{LaneType, Waypoint};
 use priboot_routes::ScenarioConfig;
 
 /// Walker speed, m/s.
 const WALKER_SPEED_MPS: f64 = 2.0;
-/// Distance to the collision point that starts the walker regardless of speed, m.
-const MIN_TRIGGER_DIST_M: f64 = 6.0;
-/// The ego drives this far after the crossing before the scenario ends, m.
-const END_DISTANCE_M: f64 = 40.0;
 /// ParkingCrossingPedestrian's walk (one lane, one direction road), m.
 const PARKING_WALK_M: f64 = 8.0;
 
@@ -35,21 +31,11 @@ enum Kind {
     Parked,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Phase {
-    Waiting,
-    Crossing,
-    /// Walker and blocker gone; the ego drives on from this route index.
-    Leaving(usize),
-}
-
 /// Everything placed at setup.
 #[derive(Clone, Debug)]
 struct Layout {
     walker_pose: [f64; 4],
-    heading_deg: f64,
-    walk_m: f64,
-    collision: [f64; 2],
+    plan: CrossingPlan,
 }
 
 pub struct SideCrossing {
@@ -62,8 +48,7 @@ pub struct SideCrossing {
     layout: Option<Layout>,
     blocker: Option<u64>,
     walker: Option<u64>,
-    crossing: Option<Crossing>,
-    phase: Phase,
+    sequence: CrossingSequence,
 }
 
 /// `crossing_angle`, checked as scenario_runner does (|angle| <= 90).
@@ -98,8 +83,7 @@ impl SideCrossing {
             layout: None,
             blocker: None,
             walker: None,
-            crossing: None,
-            phase: Phase::Waiting,
+            sequence: CrossingSequence::default(),
         })
     }
 
@@ -115,8 +99,7 @@ impl SideCrossing {
             layout: None,
             blocker: None,
             walker: None,
-            crossing: None,
-            phase: Phase::Waiting,
+            sequence: CrossingSequence::default(),
         })
     }
 
@@ -124,6 +107,20 @@ impl SideCrossing {
     /// angle (scenario_runner: lane yaw + 270 − angle on the right, mirrored on the left).
     fn walker_heading(&self, lane_yaw: f64) -> f64 {
         lane_yaw - self.side.sign() * (90.0 + self.angle_deg)
+    }
+
+    /// The walker standing at `w` facing `heading`, to walk `walk_m` across `collision`.
+    fn layout_at(&self, w: [f64; 3], heading: f64, walk_m: f64, collision: [f64; 3]) -> Layout {
+        Layout {
+            walker_pose: [w[0], w[1], w[2], heading],
+            plan: CrossingPlan {
+                collision: [collision[0], collision[1]],
+                reaction_s: self.reaction_s,
+                heading_deg: heading,
+                speed_mps: WALKER_SPEED_MPS,
+                walk_m,
+            },
+        }
     }
 }
 
@@ -185,12 +182,7 @@ impl Scenario for SideCrossing {
                     model,
                     ext,
                     [base[0], base[1], base[2], blocker_yaw],
-                    Layout {
-                        walker_pose: [w[0], w[1], w[2], heading],
-                        heading_deg: heading,
-                        walk_m: walk,
-                        collision: [c[0], c[1]],
-                    },
+                    self.layout_at(w, heading, walk, c),
                 )
             }
             Kind::Parked => {
@@ -211,12 +203,7 @@ impl Scenario for SideCrossing {
                     model.to_string(),
                     ext,
                     [b[0], b[1], b[2], yaw],
-                    Layout {
-                        walker_pose: [w[0], w[1], w[2], heading],
-                        heading_deg: heading,
-                        walk_m: PARKING_WALK_M,
-                        collision: [c[0], c[1]],
-                    },
+                    self.layout_at(w, heading, PARKING_WALK_M, c),
                 )
             }
         };
@@ -249,36 +236,8 @@ impl Scenario for SideCrossing {
             );
             self.walker = Some(w);
         }
-        match self.phase {
-            Phase::Waiting => {
-                let [cx, cy] = layout.collision;
-                if ego_within(ctx, cx, cy, self.reaction_s, MIN_TRIGGER_DIST_M) {
-                    self.crossing = self.walker.map(|w| {
-                        Crossing::new(w, layout.heading_deg, WALKER_SPEED_MPS, layout.walk_m)
-                    });
-                    self.phase = Phase::Crossing;
-                    return self.tick(ctx);
-                }
-                Status::Running
-            }
-            Phase::Crossing => {
-                let done = self.crossing.as_mut().is_none_or(|c| c.step(ctx.world));
-                if done {
-                    for id in [self.walker, self.blocker].into_iter().flatten() {
-                        ctx.world.remove_actor(id);
-                    }
-                    self.phase = Phase::Leaving(ctx.route_index);
-                }
-                Status::Running
-            }
-            Phase::Leaving(from) => {
-                if route_distance(ctx.route, from, ctx.route_index) >= END_DISTANCE_M {
-                    Status::Done
-                } else {
-                    Status::Running
-                }
-            }
-        }
+        self.sequence
+            .tick(ctx, &layout.plan, self.walker, self.blocker)
     }
 
     fn blocking(&self) -> bool {
@@ -286,10 +245,6 @@ impl Scenario for SideCrossing {
     }
 
     fn phase(&self) -> &str {
-        match self.phase {
-            Phase::Waiting => "waiting",
-            Phase::Crossing => "crossing",
-            Phase::Leaving(_) => "leaving",
-        }
+        self.sequence.phase()
     }
 }

@@ -15,18 +15,16 @@
 //! Then the actor is removed, and the scenario ends once the ego has driven 40 m more.
 //! Not blocking.
 
-use super::geometry::{route_distance, route_junction};
-use crate::scenario::crossings::mover::Crossing;
+use super::geometry::route_junction;
+use crate::scenario::crossings::sequence::{CrossingPlan, CrossingSequence};
 use crate::scenario::crossings::sides::{
     is_opposite, pick_walker, towards_sidewalk, DIAMONDBACK, DIAMONDBACK_EXTENT, WALKER,
 };
-use crate::scenario::support::{ahead, ego_within, offset_pose, Side};
+use crate::scenario::support::{ahead, offset_pose, Side};
 use crate::scenario::{Scenario, ScenarioCtx, ScenarioError, Status};
 use priboot_map::{LaneType, Waypoint};
 
 const SPEED_MPS: f64 = 1.8;
-const MIN_TRIGGER_DIST_M: f64 = 6.0;
-const END_DISTANCE_M: f64 = 40.0;
 /// Cyclist: collision point this far past the junction exit, m.
 const CYCLIST_START_M: f64 = 11.0;
 const CYCLIST_REACTION_S: f64 = 1.8;
@@ -34,26 +32,17 @@ const CYCLIST_REACTION_S: f64 = 1.8;
 const WALKER_START_M: f64 = 0.5;
 const WALKER_REACTION_S: f64 = 2.2;
 
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Phase {
-    Waiting,
-    Crossing,
-    Leaving(usize),
-}
-
 #[derive(Clone, Debug)]
 struct Layout {
     pose: [f64; 4],
-    collision: [f64; 2],
-    walk_m: f64,
+    plan: CrossingPlan,
 }
 
 pub struct VehicleTurning {
     pedestrian: bool,
     layout: Option<Layout>,
     actor: Option<u64>,
-    crossing: Option<Crossing>,
-    phase: Phase,
+    sequence: CrossingSequence,
 }
 
 impl VehicleTurning {
@@ -68,8 +57,26 @@ impl VehicleTurning {
             pedestrian,
             layout: None,
             actor: None,
-            crossing: None,
-            phase: Phase::Waiting,
+            sequence: CrossingSequence::default(),
+        }
+    }
+
+    /// The actor standing at `pose` (facing its crossing), to go `walk_m` across `collision`.
+    fn layout_at(&self, pose: [f64; 4], collision: [f64; 2], walk_m: f64) -> Layout {
+        let reaction_s = if self.pedestrian {
+            WALKER_REACTION_S
+        } else {
+            CYCLIST_REACTION_S
+        };
+        Layout {
+            pose,
+            plan: CrossingPlan {
+                collision,
+                reaction_s,
+                heading_deg: pose[3],
+                speed_mps: SPEED_MPS,
+                walk_m,
+            },
         }
     }
 }
@@ -114,11 +121,7 @@ impl Scenario for VehicleTurning {
                 .world
                 .spawn_scripted(ctx.id, DIAMONDBACK, DIAMONDBACK_EXTENT, pose, true);
             self.actor = Some(id);
-            Layout {
-                pose,
-                collision,
-                walk_m: walk,
-            }
+            self.layout_at(pose, collision, walk)
         } else {
             let left = towards_sidewalk(map, &cwp, Side::Left);
             // A far sidewalk on the other carriageway faces the other way: +270° from its
@@ -143,11 +146,7 @@ impl Scenario for VehicleTurning {
             let (s2, c2) = exit_yaw.to_radians().sin_cos();
             let cross = c1 * s2 - s1 * c2;
             let pose = if cross < 0.0 { rp } else { lp };
-            Layout {
-                pose,
-                collision,
-                walk_m: walk,
-            }
+            self.layout_at(pose, collision, walk)
         };
         self.layout = Some(layout);
         Ok(())
@@ -163,40 +162,7 @@ impl Scenario for VehicleTurning {
                     .spawn_scripted(ctx.id, pick_walker(ctx.rng), WALKER, layout.pose, true);
             self.actor = Some(id);
         }
-        match self.phase {
-            Phase::Waiting => {
-                let [cx, cy] = layout.collision;
-                let reaction = if self.pedestrian {
-                    WALKER_REACTION_S
-                } else {
-                    CYCLIST_REACTION_S
-                };
-                if ego_within(ctx, cx, cy, reaction, MIN_TRIGGER_DIST_M) {
-                    self.crossing = self
-                        .actor
-                        .map(|id| Crossing::new(id, layout.pose[3], SPEED_MPS, layout.walk_m));
-                    self.phase = Phase::Crossing;
-                    return self.tick(ctx);
-                }
-                Status::Running
-            }
-            Phase::Crossing => {
-                if self.crossing.as_mut().is_none_or(|c| c.step(ctx.world)) {
-                    if let Some(id) = self.actor {
-                        ctx.world.remove_actor(id);
-                    }
-                    self.phase = Phase::Leaving(ctx.route_index);
-                }
-                Status::Running
-            }
-            Phase::Leaving(from) => {
-                if route_distance(ctx.route, from, ctx.route_index) >= END_DISTANCE_M {
-                    Status::Done
-                } else {
-                    Status::Running
-                }
-            }
-        }
+        self.sequence.tick(ctx, &layout.plan, self.actor, None)
     }
 
     fn blocking(&self) -> bool {
@@ -204,10 +170,6 @@ impl Scenario for VehicleTurning {
     }
 
     fn phase(&self) -> &str {
-        match self.phase {
-            Phase::Waiting => "waiting",
-            Phase::Crossing => "crossing",
-            Phase::Leaving(_) => "leaving",
-        }
+        self.sequence.phase()
     }
 }
