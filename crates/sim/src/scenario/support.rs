@@ -30,6 +30,19 @@ pub fn param_f64(cfg: &ScenarioConfig, name: &str, default: f64) -> Result<f64, 
     }
 }
 
+/// As [`param_f64`], for a parameter that must not be negative (a distance).
+pub fn param_non_negative(
+    cfg: &ScenarioConfig,
+    name: &str,
+    default: f64,
+) -> Result<f64, ScenarioError> {
+    let v = param_f64(cfg, name, default)?;
+    if v.is_nan() || v < 0.0 {
+        return Err(ScenarioError::bad_parameter(cfg, name, "must be >= 0"));
+    }
+    Ok(v)
+}
+
 /// A `from`/`to` interval parameter (`<frequency from="20" to="100"/>`), or `default`.
 pub fn param_interval(
     cfg: &ScenarioConfig,

@@ -7,10 +7,12 @@
 //! further into the road (a ~1.1 m front door opened ~55°). The whole length of the box
 //! grows, not only the door's metre: the box stays one oriented rectangle.
 
-use super::super::support::{param_f64, param_interval, param_side, trigger_waypoint, Side};
+use super::super::support::{
+    param_f64, param_interval, param_non_negative, param_side, trigger_waypoint, Side,
+};
 use super::super::{Scenario, ScenarioCtx, ScenarioError, Status};
 use super::common::{move_forward, next_or_err, random_car, vehicle_extent};
-use super::phases::{opposite_lane, Behaviour, OppositeFlowSpec};
+use super::phases::{self, opposite_lane, Behaviour, OppositeFlowSpec};
 use priboot_map::Waypoint;
 use priboot_routes::ScenarioConfig;
 
@@ -22,8 +24,6 @@ pub const DOOR_OPEN_S: f64 = 1.0;
 const REACTION_S: f64 = 3.0;
 const MIN_TRIGGER_M: f64 = 10.0;
 const END_DISTANCE_M: f64 = 50.0;
-const FLOW_UPSTREAM_M: f64 = 60.0;
-const FLOW_LENGTH_M: f64 = 160.0;
 
 #[derive(Clone, Debug)]
 pub struct Params {
@@ -35,16 +35,8 @@ pub struct Params {
 
 impl Params {
     pub fn from_config(cfg: &ScenarioConfig) -> Result<Params, ScenarioError> {
-        let distance_m = param_f64(cfg, "distance", 50.0)?;
-        if distance_m.is_nan() || distance_m < 0.0 {
-            return Err(ScenarioError::bad_parameter(
-                cfg,
-                "distance",
-                "must be >= 0",
-            ));
-        }
         Ok(Params {
-            distance_m,
+            distance_m: param_non_negative(cfg, "distance", 50.0)?,
             side: param_side(cfg, Side::Right)?,
             speed_kmh: param_f64(cfg, "speed", 60.0)?,
             frequency_m: param_interval(cfg, "frequency", (20.0, 100.0))?,
@@ -144,12 +136,7 @@ impl Scenario for VehicleOpensDoor {
         let end = move_forward(ctx.world.map(), &front, END_DISTANCE_M);
         self.end = end.transform;
         let lane = opposite_lane(ctx, &cfg, &front)?;
-        let flow = OppositeFlowSpec {
-            lane,
-            upstream_m: FLOW_UPSTREAM_M,
-            length_m: FLOW_LENGTH_M,
-            gap_m: self.p.frequency_m,
-        };
+        let flow = OppositeFlowSpec::beside(lane, self.p.frequency_m);
         // The opposite flow starts 5 s after the door opens: "near" is measured from the
         // door trigger, so the behaviour's approach test is satisfied at once.
         self.behaviour = Some(Behaviour::new(&front, f64::INFINITY, &end, Some(flow)));
@@ -192,10 +179,7 @@ impl Scenario for VehicleOpensDoor {
                 a.extent = [ext[0], ext[1] + grow, ext[2]];
             }
         }
-        match self.behaviour.as_mut() {
-            Some(b) => b.tick(ctx),
-            None => Status::Done,
-        }
+        phases::tick(self.behaviour.as_mut(), ctx)
     }
 
     fn blocking(&self) -> bool {
@@ -203,10 +187,7 @@ impl Scenario for VehicleOpensDoor {
     }
 
     fn cleanup(&mut self, ctx: &mut ScenarioCtx<'_>) {
-        if let Some(b) = &self.behaviour {
-            b.finish(ctx);
-        }
-        ctx.remove_owned();
+        phases::cleanup(self.behaviour.as_ref(), ctx);
     }
 
     fn phase(&self) -> &str {

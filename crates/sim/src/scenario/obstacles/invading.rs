@@ -8,7 +8,7 @@
 //! Cones stand every 5 m over half of `distance` on the opposite lane, 0.8 × lane_width / 2
 //! right of its centre. The scenario ends when the ego is past the flow's source point.
 
-use super::super::support::{param_f64, trigger_waypoint};
+use super::super::support::{param_f64, param_non_negative, trigger_waypoint};
 use super::super::{Scenario, ScenarioCtx, ScenarioError, Status};
 use super::common::{ego_in_front_of, next_or_err, prop_extent};
 use super::flow::ActorFlow;
@@ -33,16 +33,8 @@ pub struct Params {
 
 impl Params {
     pub fn from_config(cfg: &ScenarioConfig) -> Result<Params, ScenarioError> {
-        let distance_m = param_f64(cfg, "distance", 100.0)?;
-        if distance_m.is_nan() || distance_m < 0.0 {
-            return Err(ScenarioError::bad_parameter(
-                cfg,
-                "distance",
-                "must be >= 0",
-            ));
-        }
         Ok(Params {
-            distance_m,
+            distance_m: param_non_negative(cfg, "distance", 100.0)?,
             offset_m: param_f64(cfg, "offset", 0.25)?,
         })
     }

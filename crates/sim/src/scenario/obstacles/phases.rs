@@ -12,6 +12,9 @@ use priboot_routes::ScenarioConfig;
 
 /// Seconds between the ego coming near and the side traffic changing (`_wait_duration`).
 pub const WAIT_S: f64 = 5.0;
+/// The opposite flow's cars appear this far upstream of the obstacle and drive this far.
+const FLOW_UPSTREAM_M: f64 = 60.0;
+const FLOW_LENGTH_M: f64 = 160.0;
 
 /// Where the opposite flow runs and how dense it is.
 #[derive(Clone, Debug)]
@@ -24,6 +27,18 @@ pub struct OppositeFlowSpec {
     pub length_m: f64,
     /// Gap between consecutive cars, metres (from, to).
     pub gap_m: (f64, f64),
+}
+
+impl OppositeFlowSpec {
+    /// The flow of a TwoWays obstacle on `lane` (beside the obstacle), cars `gap_m` apart.
+    pub fn beside(lane: Waypoint, gap_m: (f64, f64)) -> OppositeFlowSpec {
+        OppositeFlowSpec {
+            lane,
+            upstream_m: FLOW_UPSTREAM_M,
+            length_m: FLOW_LENGTH_M,
+            gap_m,
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -132,6 +147,23 @@ impl Behaviour {
             Stage::Active => "active",
         }
     }
+}
+
+/// `Scenario::tick` of an obstacle scenario run by `behaviour` (done if setup made none).
+pub fn tick(behaviour: Option<&mut Behaviour>, ctx: &mut ScenarioCtx<'_>) -> Status {
+    match behaviour {
+        Some(b) => b.tick(ctx),
+        None => Status::Done,
+    }
+}
+
+/// `Scenario::cleanup` of an obstacle scenario run by `behaviour`: the behaviour finished,
+/// the scenario's actors removed.
+pub fn cleanup(behaviour: Option<&Behaviour>, ctx: &mut ScenarioCtx<'_>) {
+    if let Some(b) = behaviour {
+        b.finish(ctx);
+    }
+    ctx.remove_owned();
 }
 
 /// The opposite lane beside `wp` (its left lane), or a setup error (TwoWays variants).

@@ -3,13 +3,15 @@
 //! (cones, an arrow board, debris), each with a TwoWays variant that sends the ego through
 //! the opposite lane.
 
-use super::super::support::{param_f64, param_interval, param_side, trigger_waypoint, Side};
+use super::super::support::{
+    param_f64, param_interval, param_non_negative, param_side, trigger_waypoint, Side,
+};
 use super::super::{Scenario, ScenarioCtx, ScenarioError, Status};
 use super::common::{
     displaced, leave_space_in_front, lights, local_pose, move_forward, next_or_err, prop_extent,
     random_car, side_prop_pose, vehicle_extent,
 };
-use super::phases::{opposite_lane, Behaviour, OppositeFlowSpec};
+use super::phases::{self, opposite_lane, Behaviour, OppositeFlowSpec};
 use priboot_map::Waypoint;
 use priboot_routes::ScenarioConfig;
 
@@ -34,9 +36,6 @@ const NEAR_M: f64 = 50.0;
 const CONSTRUCTION_NEAR_M: f64 = 30.0;
 /// The scenario ends this far past the obstacle (`_end_distance`).
 const END_DISTANCE_M: f64 = 50.0;
-/// Opposite flow: cars appear this far beyond the obstacle and drive this far.
-const FLOW_UPSTREAM_M: f64 = 60.0;
-const FLOW_LENGTH_M: f64 = 160.0;
 /// Background vehicles standing where an obstacle goes are cleared within this radius.
 const CLEAR_RADIUS_M: f64 = 8.0;
 
@@ -64,18 +63,10 @@ impl Params {
         } else {
             120.0
         };
-        let distance_m = param_f64(cfg, "distance", default_distance)?;
-        if distance_m.is_nan() || distance_m < 0.0 {
-            return Err(ScenarioError::bad_parameter(
-                cfg,
-                "distance",
-                "must be >= 0",
-            ));
-        }
         Ok(Params {
             kind,
             two_ways,
-            distance_m,
+            distance_m: param_non_negative(cfg, "distance", default_distance)?,
             side: param_side(cfg, Side::Right)?,
             speed_kmh: param_f64(cfg, "speed", 60.0)?,
             frequency_m: param_interval(cfg, "frequency", (20.0, 100.0))?,
@@ -265,12 +256,7 @@ impl Scenario for StaticBlock {
         let end = move_forward(ctx.world.map(), &last, END_DISTANCE_M);
         let flow = if self.p.two_ways {
             let lane = opposite_lane(ctx, &cfg, &last)?;
-            Some(OppositeFlowSpec {
-                lane,
-                upstream_m: FLOW_UPSTREAM_M,
-                length_m: FLOW_LENGTH_M,
-                gap_m: self.p.frequency_m,
-            })
+            Some(OppositeFlowSpec::beside(lane, self.p.frequency_m))
         } else {
             None
         };
@@ -302,10 +288,7 @@ impl Scenario for StaticBlock {
                 leave_space_in_front(ctx, space);
             }
         }
-        match self.behaviour.as_mut() {
-            Some(b) => b.tick(ctx),
-            None => Status::Done,
-        }
+        phases::tick(self.behaviour.as_mut(), ctx)
     }
 
     fn blocking(&self) -> bool {
@@ -313,10 +296,7 @@ impl Scenario for StaticBlock {
     }
 
     fn cleanup(&mut self, ctx: &mut ScenarioCtx<'_>) {
-        if let Some(b) = &self.behaviour {
-            b.finish(ctx);
-        }
-        ctx.remove_owned();
+        phases::cleanup(self.behaviour.as_ref(), ctx);
     }
 
     fn phase(&self) -> &str {
