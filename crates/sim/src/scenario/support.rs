@@ -6,6 +6,25 @@ use super::{ScenarioCtx, ScenarioError};
 use crate::lanes::LaneGraph;
 use priboot_map::{LaneType, Location, Map, Transform, Waypoint};
 use priboot_routes::{ParamValue, RoutePoint, ScenarioConfig};
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+
+/// Ordinary cars among the drivable blueprints (CARLA's `base_type: car`, what
+/// scenario_runner asks for with `attribute_filter={'base_type': 'car'}`): parked, blocking,
+/// cut-in and flow vehicles. (The lane obstacles draw from their own list, in another order.)
+pub const CARS: [&str; 6] = [
+    "vehicle.tesla.model3",
+    "vehicle.audi.a2",
+    "vehicle.toyota.prius",
+    "vehicle.nissan.patrol_2021",
+    "vehicle.mercedes.coupe_2020",
+    "vehicle.lincoln.mkz_2020",
+];
+
+/// One of [`CARS`], seeded.
+pub fn pick_car(rng: &mut ChaCha8Rng) -> &'static str {
+    CARS[rng.gen_range(0..CARS.len())]
+}
 
 /// Index of the route point nearest (2-D) to `loc`.
 pub fn nearest_route_index(route: &[RoutePoint], loc: &Location) -> usize {

@@ -2,7 +2,7 @@
 //! `get_right_lane()` until a Sidewalk lane), and actor tables for blockers and walkers.
 
 use crate::blueprints::{VEHICLES, WALKER_EXTENT, WALKER_IDS};
-use crate::scenario::support::Side;
+use crate::scenario::support::{self, Side};
 use priboot_map::{LaneType, Map, Waypoint};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -79,19 +79,9 @@ pub fn blocker_extent(type_id: &str) -> [f64; 3] {
     [0.5, 0.5, 0.5]
 }
 
-/// Ordinary cars (CARLA's `base_type: car`), for parked and blocking vehicles.
-pub const CARS: [&str; 6] = [
-    "vehicle.tesla.model3",
-    "vehicle.audi.a2",
-    "vehicle.toyota.prius",
-    "vehicle.nissan.patrol_2021",
-    "vehicle.mercedes.coupe_2020",
-    "vehicle.lincoln.mkz_2020",
-];
-
-/// A seeded car blueprint with its half sizes.
+/// A seeded car blueprint ([`support::CARS`]) with its half sizes.
 pub fn pick_car(rng: &mut ChaCha8Rng) -> (&'static str, [f64; 3]) {
-    let id = CARS[rng.gen_range(0..CARS.len())];
+    let id = support::pick_car(rng);
     (id, blocker_extent(id))
 }
 

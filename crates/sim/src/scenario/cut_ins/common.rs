@@ -3,28 +3,11 @@
 
 use crate::blueprints::VEHICLES;
 use crate::lanes::LaneGraph;
+pub use crate::scenario::support::pick_car;
 use crate::scenario::support::{lane_position, offset_pose, Side};
 use crate::world::{World, DT_S};
 use priboot_map::{LaneType, Map, Waypoint};
 use priboot_routes::RoutePoint;
-use rand::Rng;
-use rand_chacha::ChaCha8Rng;
-
-/// Blueprints with `base_type: car` among the drivable ones (what scenario_runner asks for
-/// with `attribute_filter={'base_type': 'car'}`).
-pub const CARS: [&str; 6] = [
-    "vehicle.tesla.model3",
-    "vehicle.audi.a2",
-    "vehicle.toyota.prius",
-    "vehicle.nissan.patrol_2021",
-    "vehicle.mercedes.coupe_2020",
-    "vehicle.lincoln.mkz_2020",
-];
-
-/// One of [`CARS`], seeded.
-pub fn pick_car(rng: &mut ChaCha8Rng) -> &'static str {
-    CARS[rng.gen_range(0..CARS.len())]
-}
 
 /// Half sizes of a drivable blueprint (a mid-size car for unknown ids).
 pub fn extent_of(type_id: &str) -> [f64; 3] {

@@ -10,6 +10,7 @@
 use super::geometry::LanePoint;
 use crate::geom::Obb;
 use crate::lanes::LaneGraph;
+use crate::scenario::support::CARS;
 use crate::scenario::ScenarioCtx;
 use crate::traffic::VehicleScript;
 use rand::Rng;
@@ -29,15 +30,6 @@ pub enum FlowKind {
     Bicycles,
 }
 
-/// Car blueprints a flow draws from (CARLA's `base_type == car`, not special).
-pub const FLOW_CARS: [&str; 6] = [
-    "vehicle.tesla.model3",
-    "vehicle.audi.a2",
-    "vehicle.toyota.prius",
-    "vehicle.nissan.patrol_2021",
-    "vehicle.mercedes.coupe_2020",
-    "vehicle.lincoln.mkz_2020",
-];
 /// Bicycle blueprints (CARLA's `base_type == bicycle`).
 pub const FLOW_BICYCLES: [&str; 3] = [
     "vehicle.bh.crossbike",
@@ -207,7 +199,7 @@ impl ActorFlow {
 
     fn spawn(&mut self, ctx: &mut ScenarioCtx<'_>, k: usize, d: f64) {
         let ids: &[&str] = match self.spec.kind {
-            FlowKind::Cars => &FLOW_CARS,
+            FlowKind::Cars => &CARS,
             FlowKind::Bicycles => &FLOW_BICYCLES,
         };
         let type_id = ids[ctx.rng.gen_range(0..ids.len())];
