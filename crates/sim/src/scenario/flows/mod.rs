@@ -7,11 +7,12 @@
 //!   InterurbanActorFlow, InterurbanAdvancedActorFlow, CrossingBicycleFlow, and Bench2Drive's
 //!   SequentialLaneChange (no flow: drive 200 m);
 //! - [`actor_flow`]: the flow itself; [`geometry`]: junction entries, sources, sinks and lane
-//!   plans; [`ends`]: the end conditions.
+//!   plans; [`ends`]: the end conditions; [`lights`]: the frozen junction lights.
 
 pub mod actor_flow;
 pub mod ends;
 pub mod geometry;
+pub mod lights;
 pub mod roads;
 pub mod turns;
 

@@ -21,7 +21,7 @@ use super::geometry::{
     closest_light, driving_waypoint, junction_ahead, lane_point, plan_between, same_dir_lanes,
     LanePoint,
 };
-use super::turns::GREEN_LIGHT_DELAY_S;
+use super::lights;
 use crate::scenario::support::{param_f64, param_interval, param_location, trigger_waypoint};
 use crate::scenario::{Scenario, ScenarioCtx, ScenarioError, Status};
 use crate::signals::TrafficLightState;
@@ -309,18 +309,7 @@ impl Scenario for RoadFlow {
 
     fn tick(&mut self, ctx: &mut ScenarioCtx<'_>) -> Status {
         if let Some((init, flow)) = &self.lights {
-            if self.lights_phase == 0 {
-                for &(i, s) in init {
-                    ctx.world.signals_mut().freeze(i, s);
-                }
-                self.lights_phase = 1;
-            }
-            if self.lights_phase == 1 && ctx.elapsed_s() >= GREEN_LIGHT_DELAY_S {
-                for &(i, s) in flow {
-                    ctx.world.signals_mut().freeze(i, s);
-                }
-                self.lights_phase = 2;
-            }
+            lights::step(ctx, &mut self.lights_phase, init, flow);
         }
         for f in &mut self.flows {
             f.tick(ctx);
@@ -339,9 +328,7 @@ impl Scenario for RoadFlow {
 
     fn cleanup(&mut self, ctx: &mut ScenarioCtx<'_>) {
         if let Some((init, _)) = &self.lights {
-            for &(i, _) in init {
-                ctx.world.signals_mut().unfreeze(i);
-            }
+            lights::release(ctx, init);
         }
         ctx.remove_owned();
     }

@@ -16,6 +16,7 @@ use super::geometry::{
     closest_light, direction_of, driving_waypoint, exit_after_junction, junction_ahead,
     junction_entries, lane_point, plan_between, source_behind, Direction, Entry, Turn,
 };
+use super::lights;
 use crate::scenario::support::{param_f64, param_interval, trigger_waypoint};
 use crate::scenario::{Scenario, ScenarioCtx, ScenarioError, Status};
 use crate::signals::TrafficLightState;
@@ -23,8 +24,6 @@ use priboot_map::LaneType;
 use priboot_routes::ScenarioConfig;
 use rand::Rng;
 
-/// Seconds the ego's light stays red at the start (`_green_light_delay`).
-pub const GREEN_LIGHT_DELAY_S: f64 = 5.0;
 /// Metres the ego drives past the junction before the scenario ends (`_end_distance`).
 const END_DISTANCE_M: f64 = 10.0;
 
@@ -95,12 +94,6 @@ impl JunctionTurn {
     /// The frozen light plan (signalized versions), once set up.
     pub fn light_plan(&self) -> Option<&LightPlan> {
         self.lights.as_ref()
-    }
-
-    fn freeze(ctx: &mut ScenarioCtx<'_>, states: &[(usize, TrafficLightState)]) {
-        for &(i, s) in states {
-            ctx.world.signals_mut().freeze(i, s);
-        }
     }
 }
 
@@ -219,15 +212,8 @@ impl Scenario for JunctionTurn {
     }
 
     fn tick(&mut self, ctx: &mut ScenarioCtx<'_>) -> Status {
-        if let Some(lights) = &self.lights {
-            if self.lights_phase == 0 {
-                Self::freeze(ctx, &lights.initial);
-                self.lights_phase = 1;
-            }
-            if self.lights_phase == 1 && ctx.elapsed_s() >= GREEN_LIGHT_DELAY_S {
-                Self::freeze(ctx, &lights.flow);
-                self.lights_phase = 2;
-            }
+        if let Some(l) = &self.lights {
+            lights::step(ctx, &mut self.lights_phase, &l.initial, &l.flow);
         }
         if let Some(f) = self.flow.as_mut() {
             f.tick(ctx);
@@ -244,10 +230,8 @@ impl Scenario for JunctionTurn {
     }
 
     fn cleanup(&mut self, ctx: &mut ScenarioCtx<'_>) {
-        if let Some(lights) = &self.lights {
-            for &(i, _) in &lights.initial {
-                ctx.world.signals_mut().unfreeze(i);
-            }
+        if let Some(l) = &self.lights {
+            lights::release(ctx, &l.initial);
         }
         ctx.remove_owned();
     }
