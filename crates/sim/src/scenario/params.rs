@@ -18,55 +18,57 @@ const fn p(name: &'static str, default: &'static str, meaning: &'static str) -> 
     }
 }
 
+// Parameters several types share, with the same default and meaning.
+const SPEED_CAP: ParamSpec = p("speed", "60", "cap on background speed while active, km/h");
+const OPPOSITE_GAP: ParamSpec = p(
+    "frequency",
+    "20-100",
+    "gap between opposite-lane flow vehicles, m",
+);
+const OBSTACLE_DISTANCE: ParamSpec =
+    p("distance", "120", "metres from the trigger to the obstacle");
+const WORKS_DISTANCE: ParamSpec = p("distance", "100", "metres from the trigger to the works");
+const BICYCLE_DISTANCE: ParamSpec = p(
+    "distance",
+    "100",
+    "metres from the trigger to the first bicycle",
+);
+const BICYCLE_SPEED: ParamSpec = p("bicycle_speed", "10", "bicycle speed, km/h");
+const BICYCLE_DRIVE: ParamSpec = p("bicycle_drive_distance", "50", "metres the bicycles ride");
+const CROSSING_DISTANCE: ParamSpec = p(
+    "distance",
+    "12",
+    "metres from the trigger to the crossing point",
+);
+const WALKER_SIDE: ParamSpec = p("direction", "right", "side the walker comes from");
+const CROSSING_ANGLE: ParamSpec = p(
+    "crossing_angle",
+    "0",
+    "heading offset of the walker, degrees",
+);
+
 const OBSTACLE: &[ParamSpec] = &[
-    p("distance", "120", "metres from the trigger to the obstacle"),
+    OBSTACLE_DISTANCE,
     p(
         "direction",
         "right",
         "side the obstacle leans to (left|right)",
     ),
-    p("speed", "60", "cap on background speed while active, km/h"),
+    SPEED_CAP,
 ];
-const OBSTACLE_TWO_WAYS: &[ParamSpec] = &[
-    p("distance", "120", "metres from the trigger to the obstacle"),
-    p(
-        "frequency",
-        "20-100",
-        "gap between opposite-lane flow vehicles, m",
-    ),
-];
+const OBSTACLE_TWO_WAYS: &[ParamSpec] = &[OBSTACLE_DISTANCE, OPPOSITE_GAP];
 const CONSTRUCTION: &[ParamSpec] = &[
-    p("distance", "100", "metres from the trigger to the works"),
+    WORKS_DISTANCE,
     p("direction", "right", "side (left|right)"),
-    p("speed", "60", "cap on background speed while active, km/h"),
+    SPEED_CAP,
 ];
-const CONSTRUCTION_TWO_WAYS: &[ParamSpec] = &[
-    p("distance", "100", "metres from the trigger to the works"),
-    p(
-        "frequency",
-        "20-100",
-        "gap between opposite-lane flow vehicles, m",
-    ),
-];
-const HAZARD: &[ParamSpec] = &[
-    p(
-        "distance",
-        "100",
-        "metres from the trigger to the first bicycle",
-    ),
-    p("speed", "60", "cap on background speed while active, km/h"),
-    p("bicycle_speed", "10", "bicycle speed, km/h"),
-    p("bicycle_drive_distance", "50", "metres the bicycles ride"),
-];
+const CONSTRUCTION_TWO_WAYS: &[ParamSpec] = &[WORKS_DISTANCE, OPPOSITE_GAP];
+const HAZARD: &[ParamSpec] = &[BICYCLE_DISTANCE, SPEED_CAP, BICYCLE_SPEED, BICYCLE_DRIVE];
 const HAZARD_TWO_WAYS: &[ParamSpec] = &[
-    p(
-        "distance",
-        "100",
-        "metres from the trigger to the first bicycle",
-    ),
+    BICYCLE_DISTANCE,
     p("frequency", "100", "opposite-lane spawn distance, m"),
-    p("bicycle_speed", "10", "bicycle speed, km/h"),
-    p("bicycle_drive_distance", "50", "metres the bicycles ride"),
+    BICYCLE_SPEED,
+    BICYCLE_DRIVE,
 ];
 const DOOR: &[ParamSpec] = &[
     p(
@@ -75,12 +77,8 @@ const DOOR: &[ParamSpec] = &[
         "metres from the trigger to the parked car",
     ),
     p("direction", "right", "side the car is parked on"),
-    p("speed", "60", "cap on background speed while active, km/h"),
-    p(
-        "frequency",
-        "20-100",
-        "gap between opposite-lane flow vehicles, m",
-    ),
+    SPEED_CAP,
+    OPPOSITE_GAP,
 ];
 const INVADING: &[ParamSpec] = &[
     p("distance", "100", "length of the invaded stretch, m"),
@@ -113,39 +111,19 @@ const PARKING_EXIT: &[ParamSpec] = &[
         "metres to the car parked behind",
     ),
     p("flow_distance", "25", "gap of the traffic to merge into, m"),
-    p("speed", "60", "cap on background speed while active, km/h"),
+    SPEED_CAP,
 ];
 const CROSSING: &[ParamSpec] = &[
-    p(
-        "distance",
-        "12",
-        "metres from the trigger to the crossing point",
-    ),
-    p("direction", "right", "side the walker comes from"),
-    p(
-        "crossing_angle",
-        "0",
-        "heading offset of the walker, degrees",
-    ),
+    CROSSING_DISTANCE,
+    WALKER_SIDE,
+    CROSSING_ANGLE,
     p(
         "blocker_model",
         "static.prop.vendingmachine",
         "what hides the walker",
     ),
 ];
-const PARKING_CROSSING: &[ParamSpec] = &[
-    p(
-        "distance",
-        "12",
-        "metres from the trigger to the crossing point",
-    ),
-    p("direction", "right", "side the walker comes from"),
-    p(
-        "crossing_angle",
-        "0",
-        "heading offset of the walker, degrees",
-    ),
-];
+const PARKING_CROSSING: &[ParamSpec] = &[CROSSING_DISTANCE, WALKER_SIDE, CROSSING_ANGLE];
 const JUNCTION_FLOW: &[ParamSpec] = &[
     p("flow_speed", "20", "flow speed, m/s"),
     p(
