@@ -18,6 +18,20 @@ pub struct Infraction {
     pub game_time_s: f64,
 }
 
+impl Infraction {
+    /// An event with a place and no percentage (collisions, lights, signs, deviation,
+    /// blocked, route timeout).
+    pub fn located(kind: InfractionKind, message: String, location: Location, t: f64) -> Self {
+        Infraction {
+            kind,
+            message,
+            percentage: None,
+            location: Some(location),
+            game_time_s: t,
+        }
+    }
+}
+
 pub(crate) fn msg_loc(l: &Location) -> MessageLocation {
     MessageLocation {
         x: l.x,

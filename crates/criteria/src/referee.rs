@@ -361,15 +361,9 @@ impl<N: RoadNetwork> RouteCriteria<N> {
         // The collision sensor's callbacks arrive before the criteria tick.
         for c in input.collisions {
             if let Some(kind) = self.collision.on_collision(c, &loc, speed, t) {
-                let e = Infraction {
-                    kind,
-                    message: messages::collision(c.other_type_id, c.other_id, msg_loc(&loc)),
-                    percentage: None,
-                    location: Some(loc),
-                    game_time_s: t,
-                };
-                self.collision_events.push(e.clone());
-                events.push(e);
+                let message = messages::collision(c.other_type_id, c.other_id, msg_loc(&loc));
+                let e = Infraction::located(kind, message, loc, t);
+                record(&mut self.collision_events, &mut events, e);
             }
         }
 
@@ -406,15 +400,9 @@ impl<N: RoadNetwork> RouteCriteria<N> {
         {
             let light = &self.red.lights()[li].spec;
             let l = light.transform.location;
-            let e = Infraction {
-                kind: InfractionKind::RedLight,
-                message: messages::red_light(light.id, msg_loc(&l)),
-                percentage: None,
-                location: Some(l),
-                game_time_s: t,
-            };
-            self.red_events.push(e.clone());
-            events.push(e);
+            let message = messages::red_light(light.id, msg_loc(&l));
+            let e = Infraction::located(InfractionKind::RedLight, message, l, t);
+            record(&mut self.red_events, &mut events, e);
         }
         if let Some(si) =
             self.stop
@@ -422,60 +410,44 @@ impl<N: RoadNetwork> RouteCriteria<N> {
         {
             let stop = &self.stop.stops()[si].spec;
             let l = stop.transform.location;
-            let e = Infraction {
-                kind: InfractionKind::StopSign,
-                message: messages::stop_sign(stop.id, msg_loc(&l)),
-                percentage: None,
-                location: Some(l),
-                game_time_s: t,
-            };
-            self.stop_events.push(e.clone());
-            events.push(e);
+            let message = messages::stop_sign(stop.id, msg_loc(&l));
+            let e = Infraction::located(InfractionKind::StopSign, message, l, t);
+            record(&mut self.stop_events, &mut events, e);
         }
         if let Some(p) =
             self.min_speed
                 .update(&self.route, &loc, speed, input.background_speeds_mps)
         {
-            let e = min_speed_event(p, t);
-            self.min_speed_events.push(e.clone());
-            events.push(e);
+            record(
+                &mut self.min_speed_events,
+                &mut events,
+                min_speed_event(p, t),
+            );
         }
         let mut reasons = Vec::new();
         if self.in_route.update(&self.route, &loc) {
-            let e = Infraction {
-                kind: InfractionKind::RouteDeviation,
-                message: messages::route_deviation(msg_loc(&loc)),
-                percentage: None,
-                location: Some(loc),
-                game_time_s: t,
-            };
-            self.deviation_events.push(e.clone());
-            events.push(e);
+            let message = messages::route_deviation(msg_loc(&loc));
+            let e = Infraction::located(InfractionKind::RouteDeviation, message, loc, t);
+            record(&mut self.deviation_events, &mut events, e);
             reasons.push(EndReason::RouteDeviation);
         }
         if self.blocked.update(t, speed, blocked_switch) {
-            let e = Infraction {
-                kind: InfractionKind::AgentBlocked,
-                message: messages::agent_blocked(msg_loc(&loc)),
-                percentage: None,
-                location: Some(loc),
-                game_time_s: t,
-            };
-            self.blocked_events.push(e.clone());
-            events.push(e);
+            let message = messages::agent_blocked(msg_loc(&loc));
+            let e = Infraction::located(InfractionKind::AgentBlocked, message, loc, t);
+            record(&mut self.blocked_events, &mut events, e);
             reasons.push(EndReason::AgentBlocked);
         }
         if self
             .timeout
             .update(&self.route, &loc, input.ego_speed_limit_kmh, t)
         {
-            events.push(Infraction {
-                kind: InfractionKind::RouteTimeout,
-                message: messages::ROUTE_TIMEOUT.to_string(),
-                percentage: None,
-                location: Some(loc),
-                game_time_s: t,
-            });
+            let message = messages::ROUTE_TIMEOUT.to_string();
+            events.push(Infraction::located(
+                InfractionKind::RouteTimeout,
+                message,
+                loc,
+                t,
+            ));
             reasons.push(EndReason::RouteTimeout);
         }
         // The status the record will show: completion wins, then the last failure message
@@ -676,6 +648,12 @@ impl<N: RoadNetwork> RouteCriteria<N> {
             town_name: None,
         }
     }
+}
+
+/// Keeps `e` in its criterion's list and reports it among this tick's events.
+fn record(list: &mut Vec<Infraction>, events: &mut Vec<Infraction>, e: Infraction) {
+    list.push(e.clone());
+    events.push(e);
 }
 
 fn min_speed_event(p: f64, t: f64) -> Infraction {
@@ -1095,19 +1073,24 @@ mod light_zone_tests {
     use super::*;
     use crate::testnet::{pose, StraightRoad};
 
-    #[test]
-    fn the_light_zone_covers_the_lane_just_before_the_stop_line() {
+    /// The criteria of a straight-road route from x = `start_x`, light 42 at its end.
+    fn with_light_42(start_x: f64) -> RouteCriteria<StraightRoad> {
         let road = StraightRoad::new();
         let light = road.signal(42, 1.0, Location::new(1.75, 1.0, 1.0));
-        let route = road.route(150.0, 300.0);
-        let mut r = RouteCriteria::with_network(
+        let route = road.route(start_x, 300.0);
+        RouteCriteria::with_network(
             road,
             &route,
             CriteriaConfig::PRIBOOT,
             vec![light],
             Vec::new(),
         )
-        .unwrap();
+        .unwrap()
+    }
+
+    #[test]
+    fn the_light_zone_covers_the_lane_just_before_the_stop_line() {
+        let mut r = with_light_42(150.0);
         let states = [(42u64, LightState::Yellow)];
         let mut zone_xs = Vec::new();
         let mut x = 150.0;
@@ -1135,17 +1118,7 @@ mod light_zone_tests {
             "{lo}..{hi}"
         );
         // Other lane (driving -x in lane +1 beside the stop line): not in the zone.
-        let road = StraightRoad::new();
-        let light = road.signal(42, 1.0, Location::new(1.75, 1.0, 1.0));
-        let route = road.route(190.0, 300.0);
-        let mut r = RouteCriteria::with_network(
-            road,
-            &route,
-            CriteriaConfig::PRIBOOT,
-            vec![light],
-            Vec::new(),
-        )
-        .unwrap();
+        let mut r = with_light_42(190.0);
         let mut input = TickInput::ego(0.05, pose(197.0, -1.75, 180.0), Location::default());
         input.traffic_lights = &states;
         let out = r.tick(&input);

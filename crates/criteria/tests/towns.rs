@@ -92,6 +92,13 @@ struct Outcome {
     zone_ticks: u32,
 }
 
+impl Outcome {
+    /// The events of one kind.
+    fn of_kind(&self, kind: priboot_scoring::InfractionKind) -> Vec<&Infraction> {
+        self.events.iter().filter(|e| e.kind == kind).collect()
+    }
+}
+
 /// Drives the route with speed `v(s)` (m/s at arc length s) and all lights in `state`.
 fn drive<N: RoadNetwork>(
     r: &mut RouteCriteria<N>,
@@ -130,6 +137,41 @@ fn drive<N: RoadNetwork>(
     }
     out.t = t;
     out
+}
+
+/// Drives the route at 8 m/s (0.4 m a tick), `lateral_m` to the right of it (left if
+/// negative) over the arc lengths `beside`, sending `hooks` in the first tick, until the
+/// route ends. Returns the game time.
+fn drive_beside<N: RoadNetwork>(
+    r: &mut RouteCriteria<N>,
+    route: &[Transform],
+    beside: std::ops::Range<f64>,
+    lateral_m: f64,
+    hooks: &[ScenarioHook],
+) -> f64 {
+    let (mut t, mut s) = (0.0, 0.0);
+    let mut first = true;
+    loop {
+        t += 0.05;
+        s += 0.4;
+        let mut pose = pose_at(route, s);
+        if beside.contains(&s) {
+            // Right of travel is (-sin, cos): CARLA's frame is left-handed.
+            let (sy, cy) = pose.rotation.yaw.to_radians().sin_cos();
+            pose.location.x -= lateral_m * sy;
+            pose.location.y += lateral_m * cy;
+        }
+        let f = pose.forward();
+        let mut input = TickInput::ego(t, pose, Location::new(8.0 * f.x, 8.0 * f.y, 0.0));
+        if first {
+            input.hooks = hooks;
+            first = false;
+        }
+        if r.tick(&input).ended.is_some() {
+            return t;
+        }
+        assert!(t < 100.0);
+    }
 }
 
 /// A driving waypoint on a plain road of Town01, away from junctions, with 400 m ahead.
@@ -239,11 +281,7 @@ fn town01_running_a_red_light_is_caught_once() {
     let (map, light, _, route) = town01_light_route();
     let mut r = RouteCriteria::new(map, &route, CriteriaConfig::LB20).unwrap();
     let o = drive(&mut r, &route, 60.0, LightState::Red, |_, _| 8.0);
-    let red: Vec<_> = o
-        .events
-        .iter()
-        .filter(|e| e.kind == priboot_scoring::InfractionKind::RedLight)
-        .collect();
+    let red = o.of_kind(priboot_scoring::InfractionKind::RedLight);
     assert_eq!(red.len(), 1, "{:#?}", o.events);
     assert!(red[0]
         .message
@@ -297,11 +335,7 @@ fn town10hd_rolling_through_a_stop_fails() {
     let (map, stop, route, _) = town10_stop_route();
     let mut r = RouteCriteria::new(map, &route, CriteriaConfig::LB20).unwrap();
     let o = drive(&mut r, &route, 60.0, LightState::Green, |_, _| 6.0);
-    let stops: Vec<_> = o
-        .events
-        .iter()
-        .filter(|e| e.kind == priboot_scoring::InfractionKind::StopSign)
-        .collect();
+    let stops = o.of_kind(priboot_scoring::InfractionKind::StopSign);
     assert_eq!(stops.len(), 1, "{:#?}", o.events);
     assert!(stops[0]
         .message
@@ -325,11 +359,7 @@ fn town10hd_stopping_at_the_line_passes() {
             6.0
         }
     });
-    let stops: Vec<_> = o
-        .events
-        .iter()
-        .filter(|e| e.kind == priboot_scoring::InfractionKind::StopSign)
-        .collect();
+    let stops = o.of_kind(priboot_scoring::InfractionKind::StopSign);
     assert!(stops.is_empty(), "{:#?}", o.events);
     assert!(o.zone_ticks > 0);
 }
@@ -552,29 +582,8 @@ fn town01_driving_in_the_opposite_lane_is_counted() {
             .map(ScenarioHook::SwitchWrongDirectionTest)
             .into_iter()
             .collect();
-        let (mut t, mut s) = (0.0, 0.0);
-        let mut first = true;
-        loop {
-            t += 0.05;
-            s += 0.4;
-            let mut pose = pose_at(&route, s);
-            if (from..to).contains(&s) {
-                // 4 m to the driver's left (CARLA's frame is left-handed: left = (sin, -cos)).
-                let (sy, cy) = pose.rotation.yaw.to_radians().sin_cos();
-                pose.location.x += 4.0 * sy;
-                pose.location.y -= 4.0 * cy;
-            }
-            let f = pose.forward();
-            let mut input = TickInput::ego(t, pose, Location::new(8.0 * f.x, 8.0 * f.y, 0.0));
-            if first {
-                input.hooks = &hooks;
-                first = false;
-            }
-            if r.tick(&input).ended.is_some() {
-                break;
-            }
-            assert!(t < 100.0);
-        }
+        // 4 m to the driver's left.
+        let t = drive_beside(&mut r, &route, from..to, -4.0, &hooks);
         let got = r.outside_route_lanes().map(|(m, _)| m).unwrap_or(0.0);
         assert!(
             (got - want_m).abs() <= 1.5,
@@ -602,29 +611,8 @@ fn town01_leaving_the_road_is_counted_unless_switched_off() {
             .map(ScenarioHook::SwitchOutsideRouteLanesTest)
             .into_iter()
             .collect();
-        let (mut t, mut s) = (0.0, 0.0);
-        let mut first = true;
-        loop {
-            t += 0.05;
-            s += 0.4;
-            let mut pose = pose_at(&route, s);
-            if (from..to).contains(&s) {
-                // 8 m to the driver's right (right of travel = (-sin, cos)): off the road.
-                let (sy, cy) = pose.rotation.yaw.to_radians().sin_cos();
-                pose.location.x -= 8.0 * sy;
-                pose.location.y += 8.0 * cy;
-            }
-            let f = pose.forward();
-            let mut input = TickInput::ego(t, pose, Location::new(8.0 * f.x, 8.0 * f.y, 0.0));
-            if first {
-                input.hooks = &hooks;
-                first = false;
-            }
-            if r.tick(&input).ended.is_some() {
-                break;
-            }
-            assert!(t < 100.0);
-        }
+        // 8 m to the driver's right: off the road.
+        drive_beside(&mut r, &route, from..to, 8.0, &hooks);
         got_m.push(r.outside_route_lanes().map(|(m, _)| m).unwrap_or(0.0));
     }
     assert!(got_m[0] > 20.0, "judged: {} m outside", got_m[0]);
