@@ -2,6 +2,7 @@
 //! scenario_runner puts it, crosses the ego's lane at its speed, and the Autopilot (which
 //! ignores pedestrians, as CARLA's BasicAgent) runs it over and is scored for it.
 
+mod common;
 #[path = "scenario_junctions/harness.rs"]
 mod harness;
 
@@ -235,12 +236,7 @@ fn autopilot_ignores_the_crossing_pedestrian_and_is_scored_for_hitting_it() {
     let (ctx, route, sc) = b2d_route("24211");
     let dense = priboot_routes::DenseRoute { points: route };
     let cfg = RunConfig {
-        world: WorldConfig {
-            vehicles: 0,
-            walkers: 0,
-            props: 0,
-            ..WorldConfig::default()
-        },
+        world: common::empty_world(),
         ..RunConfig::default()
     };
     let mut agent = priboot_agents::Autopilot::new();

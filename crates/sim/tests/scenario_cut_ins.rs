@@ -3,62 +3,23 @@
 //! YieldToEmergencyVehicle on hand-made instances on Town04's highway (whose 3.5 m
 //! shoulders stand in for parking lanes: our towns have no usable Parking lane).
 
+mod common;
+
+use common::{bench2drive, config_at, param, seeded_empty_world, town};
 use priboot_agents::Autopilot;
 use priboot_map::{LaneType, Location, Waypoint};
-use priboot_routes::{
-    read_route_file, DenseRoute, Param, ParamValue, RoutePlanner, RoutePoint, ScenarioConfig,
-    TriggerPoint,
-};
+use priboot_routes::{DenseRoute, ParamValue, RoutePlanner, RoutePoint, ScenarioConfig};
 use priboot_sim::scenario::ScenarioManager;
 use priboot_sim::{
     run_route_with, Agent, Control, MapContext, Observation, RouteFollower, RunConfig,
     TickObserver, TickRecord, World, WorldConfig, DT_S,
 };
 use priboot_snapshot::{ActorClass, WorldSnapshot};
-use std::path::Path;
-use std::sync::{Arc, OnceLock};
+use std::sync::Arc;
 
-const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data");
-
-fn load(town: &str) -> Arc<MapContext> {
-    let map = priboot_map::Map::from_file(format!("{DATA}/maps/{town}.xodr")).expect("map");
-    Arc::new(MapContext::new(Arc::new(map)))
-}
-
-fn town(name: &str) -> Arc<MapContext> {
-    static T01: OnceLock<Arc<MapContext>> = OnceLock::new();
-    static T02: OnceLock<Arc<MapContext>> = OnceLock::new();
-    static T04: OnceLock<Arc<MapContext>> = OnceLock::new();
-    static T06: OnceLock<Arc<MapContext>> = OnceLock::new();
-    static T10: OnceLock<Arc<MapContext>> = OnceLock::new();
-    let cell = match name {
-        "Town01" => &T01,
-        "Town02" => &T02,
-        "Town04" => &T04,
-        "Town06" => &T06,
-        "Town10HD" => &T10,
-        _ => panic!("no cache for {name}"),
-    };
-    cell.get_or_init(|| load(name)).clone()
-}
-
-fn empty_world(seed: u64) -> WorldConfig {
-    WorldConfig {
-        seed,
-        vehicles: 0,
-        walkers: 0,
-        props: 0,
-        ..WorldConfig::default()
-    }
-}
-
-/// A Bench2Drive route of ours by id: (town, planned route, its scenarios).
-fn bench2drive(id: &str) -> (String, Vec<ScenarioConfig>, Vec<Location>) {
-    static FILE: OnceLock<priboot_routes::RouteFile> = OnceLock::new();
-    let file = FILE.get_or_init(|| {
-        read_route_file(Path::new(&format!("{DATA}/routes/bench2drive220.xml"))).expect("routes")
-    });
-    let r = file.route(id).expect("route id");
+/// A Bench2Drive route of ours by id: (town, its scenarios, keypoints).
+fn b2d_route(id: &str) -> (String, Vec<ScenarioConfig>, Vec<Location>) {
+    let r = bench2drive().route(id).expect("route id");
     (r.town.clone(), r.scenarios.clone(), r.keypoints.clone())
 }
 
@@ -67,25 +28,8 @@ fn plan(ctx: &MapContext, keypoints: &[Location]) -> DenseRoute {
 }
 
 fn config(kind: &str, at: &Waypoint, params: Vec<(&str, ParamValue)>) -> ScenarioConfig {
-    let l = at.location();
-    ScenarioConfig {
-        name: format!("{kind}_1"),
-        scenario_type: kind.to_string(),
-        trigger: TriggerPoint {
-            location: l,
-            yaw_deg: at.transform.rotation.yaw,
-        },
-        params: params
-            .into_iter()
-            .map(|(name, value)| Param {
-                name: name.to_string(),
-                value,
-                attributes: Vec::new(),
-                line: 0,
-            })
-            .collect(),
-        line: 0,
-    }
+    let params = params.into_iter().map(|(n, v)| param(n, v)).collect();
+    config_at(kind, at, params)
 }
 
 fn wp_at(ctx: &MapContext, x: f64, y: f64) -> Waypoint {
@@ -231,11 +175,11 @@ fn background_vehicle_ahead(d: &mut Drive, ahead_m: f64) -> u64 {
 }
 
 fn hard_break_on(route_id: &str) {
-    let (town_name, cfgs, keypoints) = bench2drive(route_id);
+    let (town_name, cfgs, keypoints) = b2d_route(route_id);
     let ctx = town(&town_name);
     let route = plan(&ctx, &keypoints);
     assert_eq!(cfgs[0].scenario_type, "HardBreakRoute");
-    let mut d = Drive::new(&ctx, &route, &cfgs, empty_world(3));
+    let mut d = Drive::new(&ctx, &route, &cfgs, seeded_empty_world(3));
     let lead = background_vehicle_ahead(&mut d, 45.0);
     let mut agent = Autopilot::new();
     let mut trigger_s = None;
@@ -315,11 +259,11 @@ fn hard_break_route_town04_front_vehicle_brakes_hard_then_resumes() {
 
 /// Runs a ControlLoss instance; returns the applied controls and the number of noisy ticks.
 fn control_loss_on(route_id: &str, seed: u64) -> (Vec<Control>, usize) {
-    let (town_name, cfgs, keypoints) = bench2drive(route_id);
+    let (town_name, cfgs, keypoints) = b2d_route(route_id);
     let ctx = town(&town_name);
     let route = plan(&ctx, &keypoints);
     assert_eq!(cfgs[0].scenario_type, "ControlLoss");
-    let mut d = Drive::new(&ctx, &route, &cfgs, empty_world(seed));
+    let mut d = Drive::new(&ctx, &route, &cfgs, seeded_empty_world(seed));
     let mut agent = Autopilot::new();
     let mut applied = Vec::new();
     let mut noisy = 0;
@@ -447,11 +391,11 @@ fn watch_cut_in(
 
 #[test]
 fn static_cut_in_town06_queue_then_one_car_cuts_into_the_ego_lane() {
-    let (town_name, cfgs, keypoints) = bench2drive("25358");
+    let (town_name, cfgs, keypoints) = b2d_route("25358");
     let ctx = town(&town_name);
     let route = plan(&ctx, &keypoints);
     assert_eq!(cfgs[0].scenario_type, "StaticCutIn");
-    let mut d = Drive::new(&ctx, &route, &cfgs, empty_world(2));
+    let mut d = Drive::new(&ctx, &route, &cfgs, seeded_empty_world(2));
     let mut agent = Autopilot::new();
     // Until the trigger there is no queue; at the trigger six stopped cars appear beside
     // the ego lane, 11 m apart.
@@ -517,7 +461,7 @@ fn parking_cut_in_town04_parked_car_pulls_into_the_ego_lane() {
     let cfg = config("ParkingCutIn", &trigger, vec![]);
     let end = along(&ctx, &trigger, 130.0);
     let route = plan(&ctx, &[outer.location(), end.location()]);
-    let mut d = Drive::new(&ctx, &route, &[cfg], empty_world(4));
+    let mut d = Drive::new(&ctx, &route, &[cfg], seeded_empty_world(4));
     let mut agent = Autopilot::new();
     d.tick(&mut agent);
     let parked = scripted_vehicles(&d.world);
@@ -579,7 +523,7 @@ fn highway_cut_in_town04_ramp_car_merges_in_front_of_the_ego() {
     let end = along(&ctx, &after, 60.0);
     let route = plan(&ctx, &[start.location(), end.location()]);
     let _ = outer;
-    let mut d = Drive::new(&ctx, &route, &[cfg], empty_world(5));
+    let mut d = Drive::new(&ctx, &route, &[cfg], seeded_empty_world(5));
     let mut agent = Autopilot::new();
     let mut car = None;
     let mut speeds = Vec::new();
@@ -653,7 +597,7 @@ fn parking_exit_run(agent: &mut dyn Agent) -> (priboot_sim::RouteRun, Vec<WorldS
     let end = along(&ctx, &start, 120.0);
     let route = plan(&ctx, &[start.location(), end.location()]);
     let run_cfg = RunConfig {
-        world: empty_world(8),
+        world: seeded_empty_world(8),
         ..RunConfig::default()
     };
     let mut first = Vec::new();
@@ -868,15 +812,20 @@ fn ev_ahead(ego: &[f64; 4], ev: &[f64; 3]) -> f64 {
     c * (ev[0] - ego[0]) + s * (ev[1] - ego[1])
 }
 
-#[test]
-fn yield_to_emergency_vehicle_autopilot_stays_in_front_and_is_scored() {
-    let (run, trace) = yield_run(&mut Autopilot::new(), 90, empty_world(9));
+/// The tick the EV appears in and how far behind the ego it is then, metres.
+fn ev_appears(trace: &YieldTrace) -> (usize, f64) {
     let first = trace
         .iter()
         .position(|(_, ev)| ev.is_some())
         .expect("the EV appears");
     let (ego, ev) = (trace[first].0, trace[first].1.unwrap());
-    let behind = -ev_ahead(&ego, &ev);
+    (first, -ev_ahead(&ego, &ev))
+}
+
+#[test]
+fn yield_to_emergency_vehicle_autopilot_stays_in_front_and_is_scored() {
+    let (run, trace) = yield_run(&mut Autopilot::new(), 90, seeded_empty_world(9));
+    let (first, behind) = ev_appears(&trace);
     assert!(
         (80.0..100.0).contains(&behind),
         "spawned ~90 m behind the ego: {behind}"
@@ -914,7 +863,7 @@ fn yield_to_emergency_vehicle_autopilot_stays_in_front_and_is_scored() {
 
 #[test]
 fn yield_to_emergency_vehicle_a_driver_that_gives_way_is_not_scored() {
-    let (run, trace) = yield_run(&mut Yielder { offset_m: 0.0 }, 90, empty_world(9));
+    let (run, trace) = yield_run(&mut Yielder { offset_m: 0.0 }, 90, seeded_empty_world(9));
     let passed = trace
         .iter()
         .any(|(e, ev)| ev.is_some_and(|v| ev_ahead(e, &v) > 5.0));
@@ -993,12 +942,7 @@ fn yield_to_emergency_vehicle_with_traffic_the_ev_lane_is_cleared_and_the_autopi
         ..WorldConfig::default()
     };
     let (run, trace) = yield_run(&mut Autopilot::new(), 140, world);
-    let first = trace
-        .iter()
-        .position(|(_, ev)| ev.is_some())
-        .expect("the EV appears");
-    let (ego, ev) = (trace[first].0, trace[first].1.unwrap());
-    let behind = -ev_ahead(&ego, &ev);
+    let (_, behind) = ev_appears(&trace);
     assert!(
         (130.0..150.0).contains(&behind),
         "default-like distance: {behind}"

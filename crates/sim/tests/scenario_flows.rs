@@ -4,12 +4,12 @@
 //! are run from bench2drive220.xml; the other types use hand-made configs at junctions and
 //! ramps of Town01 / Town04 / Town06.
 
+mod common;
+
+use common::{b2d_instance, config, empty_world, town};
 use priboot_criteria::ScenarioHook;
-use priboot_map::{LaneType, Location, Map};
-use priboot_routes::{
-    read_route_file, Param, ParamValue, RouteFile, RoutePlanner, RoutePoint, ScenarioConfig,
-    TriggerPoint,
-};
+use priboot_map::{LaneType, Location, Waypoint};
+use priboot_routes::{Param, ParamValue, RoutePlanner, RoutePoint, ScenarioConfig, TriggerPoint};
 use priboot_sim::ego::Control;
 use priboot_sim::scenario::flows::actor_flow::{ActorFlow, FLOW_BICYCLES};
 use priboot_sim::scenario::flows::roads::{RoadFlow, RoadKind};
@@ -21,38 +21,7 @@ use priboot_sim::{MapContext, World, WorldConfig, DT_S};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::collections::HashMap;
-use std::path::Path;
-use std::sync::{Arc, OnceLock};
-
-const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data");
-
-fn town(name: &str) -> Arc<MapContext> {
-    static TOWNS: OnceLock<std::sync::Mutex<HashMap<String, Arc<MapContext>>>> = OnceLock::new();
-    let towns = TOWNS.get_or_init(Default::default);
-    let mut t = towns.lock().unwrap();
-    t.entry(name.to_string())
-        .or_insert_with(|| {
-            let map = Map::from_file(format!("{DATA}/maps/{name}.xodr")).expect("map");
-            Arc::new(MapContext::new(Arc::new(map)))
-        })
-        .clone()
-}
-
-fn bench2drive() -> &'static RouteFile {
-    static FILE: OnceLock<RouteFile> = OnceLock::new();
-    FILE.get_or_init(|| {
-        read_route_file(Path::new(&format!("{DATA}/routes/bench2drive220.xml"))).expect("routes")
-    })
-}
-
-fn empty() -> WorldConfig {
-    WorldConfig {
-        vehicles: 0,
-        walkers: 0,
-        props: 0,
-        ..WorldConfig::default()
-    }
-}
+use std::sync::Arc;
 
 /// A scenario instance driven tick by tick the way the ScenarioManager does, with the ego
 /// moved along the route by the test (a scripted ego: teleported, no dynamics).
@@ -73,7 +42,7 @@ impl<S: Scenario> Harness<S> {
     fn new(ctx: &Arc<MapContext>, route: Vec<RoutePoint>, cfg: ScenarioConfig, scen: S) -> Self {
         let trigger_index = nearest_route_index(&route, &cfg.trigger.location);
         let start = route[0].waypoint.transform;
-        let world = World::new(Arc::clone(ctx), empty(), start);
+        let world = World::new(Arc::clone(ctx), empty_world(), start);
         Harness {
             world,
             route,
@@ -143,19 +112,6 @@ fn route_points(ctx: &MapContext, keypoints: &[Location]) -> Vec<RoutePoint> {
         .points
 }
 
-/// The route of a bench2drive220 instance and its scenario config.
-fn b2d_instance(route_id: &str, scenario_type: &str) -> (String, Vec<Location>, ScenarioConfig) {
-    let file = bench2drive();
-    let r = file.route(route_id).expect("route id");
-    let cfg = r
-        .scenarios
-        .iter()
-        .find(|s| s.scenario_type == scenario_type)
-        .expect("scenario")
-        .clone();
-    (r.town.clone(), r.keypoints.clone(), cfg)
-}
-
 fn param_value(name: &str, v: f64) -> Param {
     Param {
         name: name.into(),
@@ -185,24 +141,6 @@ fn param_loc(name: &str, x: f64, y: f64, z: f64) -> Param {
             yaw_deg: None,
         },
         attributes: vec![],
-        line: 0,
-    }
-}
-
-fn config(
-    scenario_type: &str,
-    trigger: Location,
-    yaw_deg: f64,
-    params: Vec<Param>,
-) -> ScenarioConfig {
-    ScenarioConfig {
-        name: format!("{scenario_type}_1"),
-        scenario_type: scenario_type.into(),
-        trigger: TriggerPoint {
-            location: trigger,
-            yaw_deg,
-        },
-        params,
         line: 0,
     }
 }
@@ -673,15 +611,13 @@ fn interurban_actor_flow_ego_turns_left_across_the_flow_town04() {
     assert_eq!(out.logs[0].born_at_source(f, 3.0), out.logs[0].first.len());
 }
 
-/// The ego enters the interurban road from the side road on the left of the Town04
-/// junction of route 28087, turning left: it crosses the westbound flow and merges into
-/// the eastbound one; done once in front of the second flow's sink.
-#[test]
-fn interurban_advanced_actor_flow_two_flows_town04() {
+/// The trigger's waypoint, the junction ahead of it (its first waypoint) and the entry of
+/// the side road on that junction's left.
+fn left_side_road(
+    ctx: &MapContext,
+    cfg: &ScenarioConfig,
+) -> (Waypoint, Waypoint, priboot_sim::scenario::flows::geometry::Entry) {
     use priboot_sim::scenario::flows::geometry::*;
-    let (src, sink) = opposite_flow("28087", "NonSignalizedJunctionLeftTurnEnterFlow");
-    let (t, _, mut cfg) = b2d_instance("28087", "NonSignalizedJunctionLeftTurnEnterFlow");
-    let ctx = town(&t);
     let map = &*ctx.map;
     let wp = map
         .get_waypoint(cfg.trigger.location, true, LaneType::DRIVING)
@@ -694,6 +630,20 @@ fn interurban_advanced_actor_flow_two_flows_town04() {
                 == Direction::Left
         })
         .expect("a side road on the left");
+    (wp, j, side)
+}
+
+/// The ego enters the interurban road from the side road on the left of the Town04
+/// junction of route 28087, turning left: it crosses the westbound flow and merges into
+/// the eastbound one; done once in front of the second flow's sink.
+#[test]
+fn interurban_advanced_actor_flow_two_flows_town04() {
+    use priboot_sim::scenario::flows::geometry::*;
+    let (src, sink) = opposite_flow("28087", "NonSignalizedJunctionLeftTurnEnterFlow");
+    let (t, _, mut cfg) = b2d_instance("28087", "NonSignalizedJunctionLeftTurnEnterFlow");
+    let ctx = town(&t);
+    let map = &*ctx.map;
+    let (_, _, side) = left_side_road(&ctx, &cfg);
     let trigger = source_behind(map, &ctx.graph, &side, 15.0, 5.0);
     let exit = exit_after_junction(map, &trigger, Turn::Left).expect("left exit");
     let far = map.next(&exit, 40.0)[0];
@@ -726,17 +676,7 @@ fn check_bicycles(rid: &str, ty: &str, signalized: bool) {
     let (t, route, mut cfg) = b2d_route(rid, ty);
     let ctx = town(&t);
     let map = &*ctx.map;
-    let wp = map
-        .get_waypoint(cfg.trigger.location, true, LaneType::DRIVING)
-        .unwrap();
-    let j = junction_ahead(map, &wp).unwrap();
-    let side = junction_entries(map, &ctx.graph, j.junction_id)
-        .into_iter()
-        .find(|e| {
-            direction_of(e.waypoint.transform.rotation.yaw, j.transform.rotation.yaw)
-                == Direction::Left
-        })
-        .expect("a side road on the left");
+    let (wp, j, side) = left_side_road(&ctx, &cfg);
     let start = source_behind(map, &ctx.graph, &side, 30.0, 5.0).location();
     cfg.scenario_type = "CrossingBicycleFlow".into();
     cfg.params = vec![
@@ -840,7 +780,7 @@ fn sequential_lane_change_ends_after_200_m() {
 /// trigger point, the ScenarioTimeout hooks, the end, and its vehicles removed.
 #[test]
 fn manager_runs_a_real_instance_to_its_end() {
-    manager_run("26394", "MergerIntoSlowTrafficV2", empty(), 3);
+    manager_run("26394", "MergerIntoSlowTrafficV2", empty_world(), 3);
 }
 
 /// The same among background traffic (which the flows drive through at constant speed).
@@ -982,7 +922,10 @@ fn autopilot_turns_across_the_flow_and_is_scored() {
         let ctx = town(&t);
         let dense = RoutePlanner::new(&*ctx.map).plan(&kp).expect("plan");
         let run_cfg = RunConfig {
-            world: WorldConfig { seed, ..empty() },
+            world: WorldConfig {
+                seed,
+                ..empty_world()
+            },
             ..RunConfig::default()
         };
         let run = run_route_with(

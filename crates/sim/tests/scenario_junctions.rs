@@ -1,6 +1,7 @@
 //! Junction scenarios on real towns: the Bench2Drive instances on our towns, and the types
 //! without one there on real junctions of those routes (same trigger, other type).
 
+mod common;
 #[path = "scenario_junctions/harness.rs"]
 mod harness;
 

@@ -2,93 +2,21 @@
 //! (the Bench2Drive instances on our towns, and two-way roads found on Town01 for the
 //! TwoWays types that only appear on Town12/13), and its defining behaviour is checked.
 
+mod common;
+
+use common::{b2d_instance, config_at, empty_world, param, town};
 use priboot_agents::Autopilot;
 use priboot_criteria::ScenarioHook;
 use priboot_map::{LaneType, Location, Map, Waypoint};
-use priboot_routes::{
-    read_route_file, DenseRoute, Param, ParamValue, RoutePlanner, RoutePoint, ScenarioConfig,
-    TriggerPoint,
-};
+use priboot_routes::{DenseRoute, Param, ParamValue, RoutePlanner, RoutePoint, ScenarioConfig};
 use priboot_sim::scenario::obstacles::parked::{self, ParkedVehicles};
 use priboot_sim::scenario::support;
 use priboot_sim::traffic::VehicleScript;
 use priboot_sim::{
     run_route_with, Control, MapContext, RunConfig, ScenarioManager, TickObserver, TickRecord,
-    World, WorldConfig,
+    World,
 };
-use std::path::Path;
-use std::sync::{Arc, OnceLock};
-
-const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data");
-
-fn load(name: &str) -> Arc<MapContext> {
-    let map = Map::from_file(format!("{DATA}/maps/{name}.xodr")).expect("map");
-    Arc::new(MapContext::new(Arc::new(map)))
-}
-
-fn town(name: &str) -> Arc<MapContext> {
-    static T01: OnceLock<Arc<MapContext>> = OnceLock::new();
-    static T04: OnceLock<Arc<MapContext>> = OnceLock::new();
-    static T06: OnceLock<Arc<MapContext>> = OnceLock::new();
-    static T07: OnceLock<Arc<MapContext>> = OnceLock::new();
-    static T10: OnceLock<Arc<MapContext>> = OnceLock::new();
-    let cell = match name {
-        "Town01" => &T01,
-        "Town04" => &T04,
-        "Town06" => &T06,
-        "Town07" => &T07,
-        "Town10HD" => &T10,
-        other => panic!("no cell for {other}"),
-    };
-    Arc::clone(cell.get_or_init(|| load(name)))
-}
-
-fn empty() -> WorldConfig {
-    WorldConfig {
-        vehicles: 0,
-        walkers: 0,
-        props: 0,
-        ..WorldConfig::default()
-    }
-}
-
-fn param(name: &str, value: ParamValue) -> Param {
-    Param {
-        name: name.into(),
-        value,
-        attributes: Vec::new(),
-        line: 0,
-    }
-}
-
-fn config(kind: &str, wp: &Waypoint, params: Vec<Param>) -> ScenarioConfig {
-    ScenarioConfig {
-        name: format!("{kind}_1"),
-        scenario_type: kind.into(),
-        trigger: TriggerPoint {
-            location: wp.location(),
-            yaw_deg: wp.transform.rotation.yaw,
-        },
-        params,
-        line: 0,
-    }
-}
-
-/// A Bench2Drive scenario instance and the route it belongs to.
-fn b2d(route_id: &str, kind: &str) -> (String, Vec<Location>, ScenarioConfig) {
-    static FILE: OnceLock<priboot_routes::RouteFile> = OnceLock::new();
-    let file = FILE.get_or_init(|| {
-        read_route_file(Path::new(&format!("{DATA}/routes/bench2drive220.xml"))).expect("b2d")
-    });
-    let r = file.route(route_id).expect("route");
-    let s = r
-        .scenarios
-        .iter()
-        .find(|s| s.scenario_type == kind)
-        .expect("scenario")
-        .clone();
-    (r.town.clone(), r.keypoints.clone(), s)
-}
+use std::sync::Arc;
 
 /// The part of a route around a trigger: its keypoints from ~60 m before the keypoint
 /// nearest the trigger to ~200 m after it.
@@ -171,6 +99,23 @@ fn two_way_spot(map: &Map, room: f64) -> Waypoint {
     panic!("no two-way spot");
 }
 
+/// A hand-made `kind` instance on a [`two_way_spot`] of Town01 with `room` metres ahead.
+fn town01_instance(
+    kind: &str,
+    room: f64,
+    params: Vec<Param>,
+) -> (Arc<MapContext>, Waypoint, ScenarioConfig) {
+    let ctx = town("Town01");
+    let wp = two_way_spot(&ctx.map, room);
+    let cfg = config_at(kind, &wp, params);
+    (ctx, wp, cfg)
+}
+
+/// The opposite flow's gap, `from`..`to` metres.
+fn frequency(from: f64, to: f64) -> Param {
+    param("frequency", ParamValue::Interval { from, to })
+}
+
 /// World + scenario manager + route bookkeeping, ticked by the test.
 struct Harness {
     world: World,
@@ -185,7 +130,7 @@ struct Harness {
 impl Harness {
     fn new(ctx: &Arc<MapContext>, route: &DenseRoute, cfgs: &[ScenarioConfig]) -> Harness {
         let start = route.points[0].waypoint.transform;
-        let world = World::new(Arc::clone(ctx), empty(), start);
+        let world = World::new(Arc::clone(ctx), empty_world(), start);
         let (manager, skipped) = ScenarioManager::new(&route.points, cfgs, 3);
         assert!(skipped.is_empty(), "{skipped:?}");
         Harness {
@@ -243,6 +188,24 @@ impl Harness {
 
     fn wait(&mut self, at: f64, secs: f64) {
         self.ride(at, 0.0, secs);
+    }
+
+    /// A standing car on `wp`'s lane, handed to the traffic model as background traffic.
+    fn background_car(&mut self, wp: &Waypoint) -> u64 {
+        let (path, d) = support::lane_position(self.world.graph(), wp).unwrap();
+        let id = self
+            .world
+            .spawn_scenario_vehicle(
+                "vehicle.audi.a2",
+                path,
+                d,
+                0.0,
+                Vec::new(),
+                VehicleScript::new(900),
+            )
+            .unwrap();
+        self.world.release_vehicle(id);
+        id
     }
 
     fn owned_by(&self, scenario: u32) -> Vec<&priboot_sim::ScriptedActor> {
@@ -386,31 +349,42 @@ impl TickObserver for Watch {
     }
 }
 
-#[test]
-fn autopilot_stops_behind_the_town10hd_accident_until_the_scenario_timeout() {
-    let (town_name, keypoints, cfg) = b2d("24240", "Accident");
-    let ctx = town(&town_name);
-    let dense = route_part(&ctx, &keypoints, &cfg.trigger.location);
-    assert!(
-        dense.is_scenario_at_route(&cfg.trigger),
-        "trigger off the route"
-    );
+/// The Autopilot drives `dense` with scenario `cfg` in an empty world, watched.
+fn autopilot_run(
+    ctx: &Arc<MapContext>,
+    dense: &DenseRoute,
+    cfg: &ScenarioConfig,
+    route_id: &str,
+) -> (priboot_sim::RouteRun, Watch) {
     let run_cfg = RunConfig {
-        world: empty(),
+        world: empty_world(),
         ..RunConfig::default()
     };
     let mut watch = Watch::default();
     let run = run_route_with(
-        &ctx,
-        &dense,
-        std::slice::from_ref(&cfg),
-        "RouteScenario_24240_rep0",
+        ctx,
+        dense,
+        std::slice::from_ref(cfg),
+        route_id,
         0,
         &mut Autopilot::new(),
         &run_cfg,
         &mut watch,
     )
     .expect("run");
+    (run, watch)
+}
+
+#[test]
+fn autopilot_stops_behind_the_town10hd_accident_until_the_scenario_timeout() {
+    let (town_name, keypoints, cfg) = b2d_instance("24240", "Accident");
+    let ctx = town(&town_name);
+    let dense = route_part(&ctx, &keypoints, &cfg.trigger.location);
+    assert!(
+        dense.is_scenario_at_route(&cfg.trigger),
+        "trigger off the route"
+    );
+    let (run, watch) = autopilot_run(&ctx, &dense, &cfg, "RouteScenario_24240_rep0");
     assert!(watch.police_seen && watch.crashed_cars == 2, "actors");
     // It waits behind the police car (a vehicle in its lane) and never drives into it.
     assert!(
@@ -437,30 +411,13 @@ fn autopilot_stops_behind_the_town10hd_accident_until_the_scenario_timeout() {
 
 #[test]
 fn autopilot_waits_behind_a_straight_road_accident_until_the_scenario_timeout() {
-    let ctx = town("Town01");
-    let wp = two_way_spot(&ctx.map, 110.0);
-    let cfg = config(
+    let (ctx, wp, cfg) = town01_instance(
         "Accident",
-        &wp,
+        110.0,
         vec![param("distance", ParamValue::Integer(40))],
     );
     let dense = route_through(&ctx, &wp, 30.0, 140.0);
-    let run_cfg = RunConfig {
-        world: empty(),
-        ..RunConfig::default()
-    };
-    let mut watch = Watch::default();
-    let run = run_route_with(
-        &ctx,
-        &dense,
-        &[cfg],
-        "RouteScenario_t_rep0",
-        0,
-        &mut Autopilot::new(),
-        &run_cfg,
-        &mut watch,
-    )
-    .expect("run");
+    let (run, watch) = autopilot_run(&ctx, &dense, &cfg, "RouteScenario_t_rep0");
     let rec = &run.record;
     assert!(watch.stopped_near_s > 230.0, "{}", watch.stopped_near_s);
     assert!(watch.min_gap_m > 4.9, "{}", watch.min_gap_m);
@@ -479,11 +436,9 @@ fn autopilot_waits_behind_a_straight_road_accident_until_the_scenario_timeout() 
 
 #[test]
 fn accident_police_lights_and_a_car_queues_behind_it() {
-    let ctx = town("Town01");
-    let wp = two_way_spot(&ctx.map, 120.0);
-    let cfg = config(
+    let (ctx, wp, cfg) = town01_instance(
         "Accident",
-        &wp,
+        120.0,
         vec![param("distance", ParamValue::Integer(40))],
     );
     let dense = route_through(&ctx, &wp, 30.0, 150.0);
@@ -530,11 +485,9 @@ fn accident_police_lights_and_a_car_queues_behind_it() {
 
 #[test]
 fn accident_start_leaves_space_in_front_of_the_ego() {
-    let ctx = town("Town01");
-    let wp = two_way_spot(&ctx.map, 120.0);
-    let cfg = config(
+    let (ctx, wp, cfg) = town01_instance(
         "Accident",
-        &wp,
+        120.0,
         vec![param("distance", ParamValue::Integer(40))],
     );
     let dense = route_through(&ctx, &wp, 30.0, 150.0);
@@ -546,20 +499,7 @@ fn accident_start_leaves_space_in_front_of_the_ego() {
     let opposite = ctx.map.left_lane(&ahead).unwrap();
     let mut ids = Vec::new();
     for w in [ahead, opposite] {
-        let (path, d) = support::lane_position(h.world.graph(), &w).unwrap();
-        let id = h
-            .world
-            .spawn_scenario_vehicle(
-                "vehicle.audi.a2",
-                path,
-                d,
-                0.0,
-                Vec::new(),
-                VehicleScript::new(900),
-            )
-            .unwrap();
-        h.world.release_vehicle(id); // background traffic now
-        ids.push(id);
+        ids.push(h.background_car(&w));
     }
     h.wait(s_trig - 25.0, 1.0);
     assert!(ids.iter().all(|&id| h.world.vehicle(id).is_some()));
@@ -578,20 +518,12 @@ fn accident_start_leaves_space_in_front_of_the_ego() {
 
 #[test]
 fn accident_two_ways_switches_the_wrong_direction_test_and_runs_an_opposite_flow() {
-    let ctx = town("Town01");
-    let wp = two_way_spot(&ctx.map, 130.0);
-    let cfg = config(
+    let (ctx, wp, cfg) = town01_instance(
         "AccidentTwoWays",
-        &wp,
+        130.0,
         vec![
             param("distance", ParamValue::Integer(40)),
-            param(
-                "frequency",
-                ParamValue::Interval {
-                    from: 20.0,
-                    to: 40.0,
-                },
-            ),
+            frequency(20.0, 40.0),
         ],
     );
     let dense = route_through(&ctx, &wp, 30.0, 170.0);
@@ -643,19 +575,7 @@ fn two_ways_run(
     let end = support::ahead(&ctx.map, trigger, obstacle_end_m).unwrap();
     let opp = ctx.map.left_lane(&end).unwrap();
     let up = support::behind(&ctx.map, &opp, 20.0).unwrap();
-    let (path, d) = support::lane_position(h.world.graph(), &up).unwrap();
-    let intruder = h
-        .world
-        .spawn_scenario_vehicle(
-            "vehicle.audi.a2",
-            path,
-            d,
-            0.0,
-            Vec::new(),
-            VehicleScript::new(900),
-        )
-        .unwrap();
-    h.world.release_vehicle(intruder);
+    let intruder = h.background_car(&up);
     h.wait(hold, 0.1);
     assert!(
         h.world.vehicle(intruder).is_none(),
@@ -689,7 +609,7 @@ fn two_ways_run(
 
 #[test]
 fn parked_obstacle_on_the_town06_bench2drive_route_blocks_its_lane() {
-    let (town_name, keypoints, cfg) = b2d("24757", "ParkedObstacle");
+    let (town_name, keypoints, cfg) = b2d_instance("24757", "ParkedObstacle");
     let ctx = town(&town_name);
     let dense = route_part(&ctx, &keypoints, &cfg.trigger.location);
     assert!(dense.is_scenario_at_route(&cfg.trigger));
@@ -709,20 +629,12 @@ fn parked_obstacle_on_the_town06_bench2drive_route_blocks_its_lane() {
 
 #[test]
 fn parked_obstacle_two_ways_on_town01() {
-    let ctx = town("Town01");
-    let wp = two_way_spot(&ctx.map, 120.0);
-    let cfg = config(
+    let (ctx, wp, cfg) = town01_instance(
         "ParkedObstacleTwoWays",
-        &wp,
+        120.0,
         vec![
             param("distance", ParamValue::Integer(40)),
-            param(
-                "frequency",
-                ParamValue::Interval {
-                    from: 25.0,
-                    to: 50.0,
-                },
-            ),
+            frequency(25.0, 50.0),
         ],
     );
     let dense = route_through(&ctx, &wp, 30.0, 160.0);
@@ -734,7 +646,7 @@ fn parked_obstacle_two_ways_on_town01() {
 // ConstructionObstacle
 
 fn construction_props_and_queue(route_id: &str) {
-    let (town_name, keypoints, cfg) = b2d(route_id, "ConstructionObstacle");
+    let (town_name, keypoints, cfg) = b2d_instance(route_id, "ConstructionObstacle");
     let ctx = town(&town_name);
     let dense = route_part(&ctx, &keypoints, &cfg.trigger.location);
     assert!(
@@ -772,11 +684,11 @@ fn construction_obstacles_of_the_bench2drive_routes_close_their_lane() {
 #[test]
 fn autopilot_drives_into_the_town06_construction_and_times_the_scenario_out() {
     // BasicAgent looks for vehicles and lights only: the arrow board is no hazard to it.
-    let (town_name, keypoints, cfg) = b2d("24367", "ConstructionObstacle");
+    let (town_name, keypoints, cfg) = b2d_instance("24367", "ConstructionObstacle");
     let ctx = town(&town_name);
     let dense = route_part(&ctx, &keypoints, &cfg.trigger.location);
     let run_cfg = RunConfig {
-        world: empty(),
+        world: empty_world(),
         ..RunConfig::default()
     };
     let run = run_route_with(
@@ -803,11 +715,9 @@ fn autopilot_drives_into_the_town06_construction_and_times_the_scenario_out() {
 
 #[test]
 fn construction_two_ways_on_town01() {
-    let ctx = town("Town01");
-    let wp = two_way_spot(&ctx.map, 110.0);
-    let cfg = config(
+    let (ctx, wp, cfg) = town01_instance(
         "ConstructionObstacleTwoWays",
-        &wp,
+        110.0,
         vec![param("distance", ParamValue::Integer(40))],
     );
     let dense = route_through(&ctx, &wp, 30.0, 160.0);
@@ -832,7 +742,7 @@ fn bicycles(h: &Harness) -> Vec<&priboot_sim::traffic::Vehicle> {
 /// Triggers the instance, stands at the trigger while the bicycles ride, checks their
 /// speed, offset and stop; then drives past them. Returns the harness.
 fn hazard_run(route_id: &str, kind: &str) -> Harness {
-    let (town_name, keypoints, cfg) = b2d(route_id, kind);
+    let (town_name, keypoints, cfg) = b2d_instance(route_id, kind);
     let ctx = town(&town_name);
     let dense = route_part(&ctx, &keypoints, &cfg.trigger.location);
     assert!(
@@ -943,11 +853,9 @@ fn hazard_at_side_lane_two_ways_on_town07_and_town04() {
 
 #[test]
 fn vehicle_opens_door_into_the_ego_lane_when_the_ego_is_10_m_away() {
-    let ctx = town("Town01");
-    let wp = two_way_spot(&ctx.map, 110.0);
-    let cfg = config(
+    let (ctx, wp, cfg) = town01_instance(
         "VehicleOpensDoorTwoWays",
-        &wp,
+        110.0,
         vec![param("distance", ParamValue::Integer(40))],
     );
     let dense = route_through(&ctx, &wp, 30.0, 160.0);
@@ -1021,11 +929,9 @@ fn vehicle_opens_door_into_the_ego_lane_when_the_ego_is_10_m_away() {
 
 #[test]
 fn invading_turn_flow_cuts_into_the_ego_lane_beside_cones() {
-    let ctx = town("Town01");
-    let wp = two_way_spot(&ctx.map, 140.0);
-    let cfg = config(
+    let (ctx, wp, cfg) = town01_instance(
         "InvadingTurn",
-        &wp,
+        140.0,
         vec![
             param("distance", ParamValue::Integer(80)),
             param("offset", ParamValue::Number(0.4)),
@@ -1098,7 +1004,7 @@ fn parked_vehicles_fill_town07_parking_lanes_near_the_route() {
         .unwrap();
     let dense = route_through(&ctx, &near, 40.0, 40.0);
     // A scenario that parks its own car there keeps a 10 m clearance.
-    let door = config("VehicleOpensDoorTwoWays", &near, vec![]);
+    let door = config_at("VehicleOpensDoorTwoWays", &near, vec![]);
     let mut pv = ParkedVehicles::new(map, &dense.points, &[], 5);
     let near_route = pv.pending().len();
     assert!(near_route > 0);
@@ -1115,7 +1021,7 @@ fn parked_vehicles_fill_town07_parking_lanes_near_the_route() {
     }
     let mut world = World::new(
         Arc::clone(&ctx),
-        empty(),
+        empty_world(),
         dense.points[0].waypoint.transform,
     );
     let n = pv.update(&mut world);
@@ -1132,7 +1038,7 @@ fn parked_vehicles_fill_town07_parking_lanes_near_the_route() {
     let mut pv2 = ParkedVehicles::new(map, &dense.points, &[], 5);
     let mut w2 = World::new(
         Arc::clone(&ctx),
-        empty(),
+        empty_world(),
         dense.points[0].waypoint.transform,
     );
     pv2.occupy(Location::new(slot.pose[0], slot.pose[1], slot.pose[2]));

@@ -4,38 +4,14 @@
 
 #![allow(dead_code)]
 
-use priboot_routes::{read_route_file, RouteFile, RoutePlanner, RoutePoint, ScenarioConfig};
+use priboot_routes::{RoutePlanner, RoutePoint, ScenarioConfig};
 use priboot_sim::agent::RouteFollower;
 use priboot_sim::follow::pursue;
 use priboot_sim::scenario::ScenarioManager;
 use priboot_sim::{Control, MapContext, World, WorldConfig};
-use std::collections::HashMap;
-use std::path::Path;
-use std::sync::{Arc, Mutex, OnceLock};
+use std::sync::Arc;
 
-pub const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data");
-
-/// A town's map context, loaded once per test binary.
-pub fn town(name: &str) -> Arc<MapContext> {
-    static TOWNS: OnceLock<Mutex<HashMap<String, Arc<MapContext>>>> = OnceLock::new();
-    let mut towns = TOWNS.get_or_init(Default::default).lock().unwrap();
-    towns
-        .entry(name.to_string())
-        .or_insert_with(|| {
-            let map = priboot_map::Map::from_file(format!("{DATA}/maps/{name}.xodr"))
-                .unwrap_or_else(|e| panic!("{name}: {e}"));
-            Arc::new(MapContext::new(Arc::new(map)))
-        })
-        .clone()
-}
-
-pub fn bench2drive() -> &'static RouteFile {
-    static FILE: OnceLock<RouteFile> = OnceLock::new();
-    FILE.get_or_init(|| {
-        read_route_file(Path::new(&format!("{DATA}/routes/bench2drive220.xml")))
-            .expect("bench2drive220.xml")
-    })
-}
+pub use crate::common::{bench2drive, town};
 
 /// A Bench2Drive route: its town, dense route and the scenarios the Leaderboard keeps on it.
 pub fn b2d_route(id: &str) -> (Arc<MapContext>, Vec<RoutePoint>, Vec<ScenarioConfig>) {
@@ -138,13 +114,7 @@ pub fn run(
     max_s: f64,
     watch: impl FnMut(&Tick<'_>),
 ) -> ScenarioManager {
-    let cfg = WorldConfig {
-        vehicles: 0,
-        walkers: 0,
-        props: 0,
-        seed: 11,
-        ..WorldConfig::default()
-    };
+    let cfg = crate::common::seeded_empty_world(11);
     run_in(cfg, ctx, route, scenarios, driver, max_s, watch)
 }
 
