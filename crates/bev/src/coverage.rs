@@ -16,7 +16,7 @@ pub struct CoverageAccumulator {
     rows_f: f32,
     stride: usize,
     acc: Vec<f32>,
-    /// Touched cells per row: a bit per 16-column block.
+    /// Touched cells per row: a bit per `BLOCK`-column block.
     dirty: Vec<u64>,
     /// Touched rows r0..r1.
     r0: usize,
@@ -33,12 +33,44 @@ fn blocks(lo: usize, hi: usize) -> u64 {
     (u64::MAX >> (63 - b1)) & (u64::MAX << b0)
 }
 
-/// ceil for x in [0, 2^31) without a libm call (the baseline x86-64 target has no
-/// roundss); f32 -> i32 is the cheapest float -> int conversion there.
-#[inline]
+/// Truncation towards zero of `x`, which must be finite and within a few cells of the grid
+/// (every caller passes a clamped y or an x interpolated between clamped ends; see
+/// `add_line`).
+#[inline(always)]
+fn trunc(x: f32) -> i32 {
+    debug_assert!(x.is_finite() && x.abs() < 1e7, "{x}");
+    // SAFETY: finite and far inside i32's range (above). The saturating `as i32` adds two
+    // compares and two conditional moves to each of these conversions: a quarter of the
+    // accumulator's time.
+    unsafe { x.to_int_unchecked::<i32>() }
+}
+
+/// ceil for x in [0, 1e7) without a libm call (the baseline x86-64 target has no
+/// roundss); f32 -> i32 truncation is the cheapest float -> int conversion there.
+#[inline(always)]
 fn ceil_i32(x: f32) -> i32 {
-    let t = x as i32;
+    let t = trunc(x);
     t + ((t as f32) < x) as i32
+}
+
+/// `a.min(b)` for operands that are not NaN: one `minss` (`f32::min` adds NaN handling).
+#[inline(always)]
+fn min(a: f32, b: f32) -> f32 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+/// `a.max(b)` for operands that are not NaN.
+#[inline(always)]
+fn max(a: f32, b: f32) -> f32 {
+    if a > b {
+        a
+    } else {
+        b
+    }
 }
 
 impl CoverageAccumulator {
@@ -71,6 +103,8 @@ impl CoverageAccumulator {
             area2 += a[0] * b[1] - b[0] * a[1];
             a = b;
         }
+        // A vertex that is not finite (or so far out that a product overflows) makes the
+        // sum inf or NaN: such polygons are dropped, so every edge below has finite ends.
         if area2 == 0.0 || !area2.is_finite() {
             return;
         }
@@ -145,8 +179,8 @@ impl CoverageAccumulator {
         if !(q > 0.0 && p < rows && p < q) {
             return;
         }
-        let (y_top, y_bot) = (p.max(0.0), q.min(rows));
-        let (r0, r1) = (y_top as i32, ceil_i32(y_bot));
+        let (y_top, y_bot) = (max(p, 0.0), min(q, rows));
+        let (r0, r1) = (trunc(y_top), ceil_i32(y_bot));
         if r0 >= r1 {
             return;
         }
@@ -157,7 +191,7 @@ impl CoverageAccumulator {
         let mut ya = y_top;
         let mut row_end = r0 as f32 + 1.0;
         for (row, dirty) in (r0..r1).zip(&mut self.dirty[r0..r1]) {
-            let yb = row_end.min(y_bot);
+            let yb = min(row_end, y_bot);
             self.acc[row * stride] += (yb - ya) * dir;
             *dirty |= 1;
             (ya, row_end) = (yb, row_end + 1.0);
@@ -182,10 +216,16 @@ impl CoverageAccumulator {
             return;
         }
         let dxdy = (q[0] - p[0]) / (q[1] - p[1]);
-        let y_top = p[1].max(0.0);
-        let y_bot = q[1].min(rows);
+        if !dxdy.is_finite() {
+            return; // a run of x in a sliver of a row: no area (and x would not be finite)
+        }
+        // The ends are finite (`add_polygon` rejects non-finite vertices) with x in
+        // [0, cols], and x is interpolated between them below: every value `trunc` gets is
+        // finite and within a rounding error of the grid.
+        let y_top = max(p[1], 0.0);
+        let y_bot = min(q[1], rows);
         // y_top, y_bot in [0, rows]: truncation is floor.
-        let r0 = y_top as i32;
+        let r0 = trunc(y_top);
         let r1 = ceil_i32(y_bot);
         if r0 >= r1 {
             return;
@@ -202,13 +242,13 @@ impl CoverageAccumulator {
         let mut row_end = r0 as f32 + 1.0;
         let mut base = r0 * stride;
         for dirty in &mut self.dirty[r0..r1] {
-            let yb = row_end.min(y_bot);
+            let yb = min(row_end, y_bot);
             let xb = p[0] + (yb - p[1]) * dxdy;
             let d = (yb - ya) * dir;
             let (x0, x1) = if xa < xb { (xa, xb) } else { (xb, xa) };
             (ya, xa, row_end) = (yb, xb, row_end + 1.0);
             // x0 >= 0 (up to rounding, where truncation still gives 0): truncation is floor.
-            let c0 = x0 as i32;
+            let c0 = trunc(x0);
             let x0i = c0 as f32;
             let c0 = c0 as usize;
             let line = &mut acc[base..base + stride];
