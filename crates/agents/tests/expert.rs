@@ -165,6 +165,7 @@ struct Tick {
     limited_by: Option<Why>,
     passing: bool,
     aside: bool,
+    backing: bool,
     /// Smallest box distance proxy: true when the ego box overlaps a scripted actor.
     hit: bool,
 }
@@ -177,6 +178,26 @@ fn drive(
     seconds: f64,
     ego_lateral: f64,
 ) -> Vec<Tick> {
+    drive_among(ctx, route, actors, seconds, ego_lateral, &[])
+}
+
+/// How far the ego must get from a giving-way actor (beyond its closest approach) before
+/// that actor can leave, metres.
+const GIVE_WAY_M: f64 = 2.0;
+
+/// As [`drive`]; the actors listed in `give_way` stand until the ego has backed away from
+/// them by `GIVE_WAY_M` beyond its closest approach, then leave the world (a car that
+/// cannot drive while the ego stands in its way, as the world's traffic does).
+fn drive_among(
+    ctx: &Arc<MapContext>,
+    route: &[RoutePoint],
+    actors: &[Scripted],
+    seconds: f64,
+    ego_lateral: f64,
+    give_way: &[u64],
+) -> Vec<Tick> {
+    let mut closest: Vec<f64> = vec![f64::INFINITY; actors.len()];
+    let mut gone: Vec<bool> = vec![false; actors.len()];
     let cfg = WorldConfig {
         vehicles: 0,
         walkers: 0,
@@ -205,7 +226,13 @@ fn drive(
         follower.truncate(route, world.ego());
         world.snapshot_into(&mut snap);
         let t = world.time_s();
-        snap.actors.extend(actors.iter().map(|a| a.state(t)));
+        snap.actors.extend(
+            actors
+                .iter()
+                .zip(&gone)
+                .filter(|(_, g)| !**g)
+                .map(|(a, _)| a.state(t)),
+        );
         let control = {
             let obs = Observation {
                 world: &world,
@@ -219,6 +246,7 @@ fn drive(
                 speed_mps: follower.speed_mps,
                 time_s: t,
                 bev: None,
+                masks: None,
             };
             expert.run_step(&obs)
         };
@@ -228,17 +256,29 @@ fn drive(
         let e = *world.ego();
         let ego_box = Obb::new(e.x, e.y, e.yaw_deg, ext[0], ext[1]);
         let t = world.time_s();
-        let hit = actors.iter().any(|a| {
-            let s = a.state(t);
-            Obb::new(
-                s.pose.location.x,
-                s.pose.location.y,
-                s.pose.yaw_deg,
-                s.extent.x,
-                s.extent.y,
-            )
-            .overlaps(&ego_box)
-        });
+        for (k, a) in actors.iter().enumerate() {
+            if give_way.contains(&a.id) && !gone[k] {
+                let p = a.state(t).pose.location;
+                let d = (p.x - e.x).hypot(p.y - e.y);
+                closest[k] = closest[k].min(d);
+                gone[k] = d > closest[k] + GIVE_WAY_M;
+            }
+        }
+        let hit = actors
+            .iter()
+            .zip(&gone)
+            .filter(|(_, g)| !**g)
+            .any(|(a, _)| {
+                let s = a.state(t);
+                Obb::new(
+                    s.pose.location.x,
+                    s.pose.location.y,
+                    s.pose.yaw_deg,
+                    s.extent.x,
+                    s.extent.y,
+                )
+                .overlaps(&ego_box)
+            });
         let p = full.project(e.x, e.y).expect("on the route");
         out.push(Tick {
             t,
@@ -248,6 +288,7 @@ fn drive(
             limited_by: expert.last.limited_by,
             passing: expert.last.passing,
             aside: expert.last.aside,
+            backing: expert.last.backing,
             hit,
         });
         if p.s > full.route_end_s.unwrap_or(full.length()) && e.speed_mps < 0.1 {
@@ -487,6 +528,138 @@ fn moves_aside_for_an_emergency_vehicle_from_behind() {
     assert!(ticks.iter().any(|t| t.aside), "never moved aside");
     let end = ticks.last().unwrap();
     assert!(!end.aside && end.l.abs() < 0.4, "back in lane: {end:?}");
+}
+
+#[test]
+fn stops_making_room_for_a_standing_emergency_vehicle_and_passes_an_obstacle() {
+    let ctx = town01();
+    let lane = long_lane(&ctx, 200.0, true);
+    let route = route_along(&ctx, &[lane], 40.0, 200.0);
+    let full = LocalPath::from_route(&route, f64::INFINITY);
+    // A police car closes from behind, then stops 10 m behind the start (queued, or
+    // waiting itself) and never comes; a car is parked in the lane ahead.
+    let behind_route = route_along(&ctx, &[lane], 0.5, 30.0);
+    let behind = LocalPath::from_route(&behind_route, f64::INFINITY);
+    let ev = Scripted {
+        id: 15,
+        type_id: "vehicle.dodge.charger_police_2020",
+        extent: [2.5, 1.0, 0.8],
+        motion: Motion::Along {
+            path: behind,
+            s0: 0.0,
+            speed: 10.0,
+            lateral: 0.0,
+            t0: 1.0,
+        },
+    };
+    let ticks = drive(
+        &ctx,
+        &route,
+        &[ev, parked_car_ahead(&full, 40.0)],
+        45.0,
+        0.0,
+    );
+    no_hits(&ticks);
+    assert!(ticks.iter().any(|t| t.aside), "never moved aside");
+    assert!(
+        ticks.iter().any(|t| t.passing),
+        "never passed the parked car"
+    );
+    let end = ticks.last().unwrap();
+    assert!(end.s > 100.0, "stuck behind the parked car: {end:?}");
+}
+
+#[test]
+fn drives_over_flat_debris() {
+    let ctx = town01();
+    let lane = long_lane(&ctx, 200.0, true);
+    let route = route_along(&ctx, &[lane], 5.0, 150.0);
+    let full = LocalPath::from_route(&route, f64::INFINITY);
+    // ControlLoss's dirt patch lies in the lane: the world lets cars drive over it.
+    let debris = Scripted {
+        id: 18,
+        type_id: "static.prop.dirtdebris01",
+        extent: [1.0, 1.0, 0.05],
+        motion: Motion::Along {
+            path: full.clone(),
+            s0: 40.0,
+            speed: 0.0,
+            lateral: 0.0,
+            t0: 0.0,
+        },
+    };
+    let ticks = drive(&ctx, &route, &[debris], 30.0, 0.0);
+    assert!(
+        !ticks
+            .iter()
+            .any(|t| t.passing || t.limited_by == Some(Why::Leader(18))),
+        "treated the debris as an obstacle"
+    );
+    let beside = ticks
+        .iter()
+        .find(|t| (t.s - 40.0).abs() < 1.0)
+        .expect("reached it");
+    assert!(beside.l.abs() < 0.3 && beside.speed > 5.0, "{beside:?}");
+}
+
+#[test]
+fn backs_off_for_a_car_that_waits_nose_to_nose() {
+    let ctx = town01();
+    let lane = long_lane(&ctx, 200.0, true);
+    let route = route_along(&ctx, &[lane], 5.0, 200.0);
+    let full = LocalPath::from_route(&route, f64::INFINITY);
+    // A car standing half in the ego lane facing the ego (a negligible negative speed
+    // turns it round), that cannot move on while the ego stands in front of it.
+    let car = Scripted {
+        id: 16,
+        type_id: "vehicle.audi.a2",
+        extent: CAR,
+        motion: Motion::Along {
+            path: full.clone(),
+            s0: 40.0,
+            speed: -1e-9,
+            lateral: -0.6,
+            t0: 0.0,
+        },
+    };
+    // A parked car in the opposite lane beside it: no room to pass.
+    let w = route[0].waypoint.lane_width;
+    let parked = Scripted {
+        id: 17,
+        type_id: "vehicle.lincoln.mkz_2020",
+        extent: CAR,
+        motion: Motion::Along {
+            path: full.clone(),
+            s0: 40.0,
+            speed: -1e-9,
+            lateral: -w - 0.3,
+            t0: 0.0,
+        },
+    };
+    let ticks = drive_among(&ctx, &route, &[car, parked], 60.0, 0.0, &[16]);
+    no_hits(&ticks);
+    let first = ticks.iter().position(|t| t.backing).unwrap_or_else(|| {
+        panic!(
+            "never backed off: {:?}",
+            ticks.iter().step_by(100).collect::<Vec<_>>()
+        )
+    });
+    assert!(
+        ticks[..first]
+            .iter()
+            .rev()
+            .take(200)
+            .all(|t| t.speed.abs() < 0.1),
+        "backed off before standing 10 s"
+    );
+    let stood = ticks[first].s;
+    let lowest = ticks[first..]
+        .iter()
+        .map(|t| t.s)
+        .fold(f64::INFINITY, f64::min);
+    assert!(stood - lowest < 3.6, "backed off {} m", stood - lowest);
+    let end = ticks.last().unwrap();
+    assert!(end.s > 100.0, "stuck in front of the waiting car: {end:?}");
 }
 
 /// A route across a junction from approach `a` through junction lane `j` onward.

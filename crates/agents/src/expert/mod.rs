@@ -26,14 +26,17 @@ use predict::{Track, MOVING_MPS};
 use priboot_routes::RoutePoint;
 use priboot_sim::geom::Obb;
 use priboot_sim::{Agent, Control, Observation};
+use priboot_snapshot::ActorClass;
 use std::collections::BTreeMap;
 
 /// Path built ahead of the route head, metres.
 const PATH_LEN_M: f64 = 150.0;
 /// Lateral acceleration allowed in bends, m/s^2.
-const LAT_ACCEL: f64 = 2.2;
+const LAT_ACCEL: f64 = 2.8;
 /// Deceleration planned ahead of bends, m/s^2.
 const CURVE_DECEL: f64 = 2.0;
+/// Props lower than this (half height, metres) are flat: driven over.
+const FLAT_PROP_M: f64 = 0.15;
 /// Highest acceleration asked for, m/s^2.
 const MAX_ACCEL: f64 = 2.5;
 /// Gain from speed error to acceleration, 1/s.
@@ -42,6 +45,14 @@ const SPEED_GAIN: f64 = 1.5;
 const BLOCKER_STILL_S: f64 = 2.0;
 /// Stopped this long, the ego creeps past standing actors it does not touch, seconds.
 const CREEP_AFTER_S: f64 = 8.0;
+/// An emergency vehicle standing this long is not coming: stop making room for it, s.
+const EV_STILL_S: f64 = 3.0;
+/// Stopped this long nose to nose with a standing actor that is not queued ahead in the
+/// ego's direction, the ego backs off to give it room, seconds.
+const BACK_OFF_AFTER_S: f64 = 12.0;
+/// How far the ego backs off, metres, and how often per blocking actor.
+const BACK_OFF_M: f64 = 3.0;
+const BACK_OFF_MAX: u32 = 2;
 
 /// What the expert decided last tick (for tests and debugging).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -53,6 +64,8 @@ pub struct Decision {
     pub offset_m: f64,
     pub passing: bool,
     pub aside: bool,
+    /// Backing off (reverse gear) to untie a stand-off.
+    pub backing: bool,
 }
 
 /// The privileged demonstrator.
@@ -62,6 +75,10 @@ pub struct Expert {
     stop_signs: signals::StopSignMemory,
     /// Game time since which each actor has been standing.
     still_since: BTreeMap<u64, f64>,
+    /// Backing off now: where it started (x, y) and when.
+    back_off: Option<([f64; 2], f64)>,
+    /// Back-offs done per blocking actor.
+    back_offs: BTreeMap<u64, u32>,
     pub last: Decision,
 }
 
@@ -111,6 +128,22 @@ fn about_to_hit(tracks: &[Track], ego: [f64; 3], v: f64, hl: f64, hw: f64) -> Op
         .map(|t| t.id)
 }
 
+/// Is the strip `d` metres behind the ego's rear bumper free of every track?
+fn rear_clear(tracks: &[Track], ego: [f64; 3], hl: f64, hw: f64, d: f64) -> bool {
+    let (s, c) = ego[2].to_radians().sin_cos();
+    let back = hl + 0.5 * d;
+    let strip = Obb::new(
+        ego[0] - back * c,
+        ego[1] - back * s,
+        ego[2],
+        0.5 * d,
+        hw + 0.3,
+    );
+    !tracks
+        .iter()
+        .any(|t| Obb::new(t.x, t.y, t.yaw.to_degrees(), t.hx, t.hy).overlaps(&strip))
+}
+
 impl Agent for Expert {
     fn name(&self) -> &str {
         "expert"
@@ -143,7 +176,18 @@ impl Agent for Expert {
             half_width: hw,
             v_go: v_curve,
         };
-        let tracks: Vec<Track> = obs.snapshot.actors.iter().map(Track::from_actor).collect();
+        // Flat props (debris patches) are driven over, as the world's collision sensor
+        // lets them be: no obstacle.
+        let tracks: Vec<Track> = obs
+            .snapshot
+            .actors
+            .iter()
+            .filter(|a| {
+                let prop = matches!(a.class, ActorClass::Construction | ActorClass::StaticProp);
+                !(prop && a.extent.z < FLAT_PROP_M)
+            })
+            .map(Track::from_actor)
+            .collect();
         let now = obs.time_s;
         self.still_since
             .retain(|id, _| tracks.iter().any(|t| t.id == *id));
@@ -166,6 +210,18 @@ impl Agent for Expert {
             tracks: &tracks,
         };
         let mut offset = self.lateral.offset(&ctx, now);
+        // An emergency vehicle that stands (queued behind, or waiting itself) will not pass: the ego stops
+        // hugging the edge, and may pass obstacles again.
+        if let Lateral::Aside { ev, .. } = self.lateral {
+            let standing = self
+                .still_since
+                .get(&ev)
+                .is_some_and(|&t0| now - t0 >= EV_STILL_S);
+            if standing {
+                self.lateral = Lateral::Return;
+                offset = self.lateral.offset(&ctx, now);
+            }
+        }
         if !matches!(self.lateral, Lateral::Aside { .. } | Lateral::Pass(_)) {
             if let Some(ev) = maneuver::emergency_behind(&ctx, &offset) {
                 let shift = maneuver::aside_shift(&ctx, ev);
@@ -212,7 +268,9 @@ impl Agent for Expert {
                     && t.speed() < MOVING_MPS
                     && (t.is_static_prop() || still)
                     && gap < 35.0
-                    && gap > 4.0
+                    // Pulling out needs room, unless the ego stands (it then steers out
+                    // at walking pace, the corridor check keeping it clear).
+                    && (gap > 4.0 || (v < 0.5 && gap > 1.5))
                     && stops.is_empty()
                     // Not at the end of the route (nothing to pass to).
                     && path.route_end_s.is_none_or(|end| end - ego.front() > gap + 25.0)
@@ -336,6 +394,59 @@ impl Agent for Expert {
                 accel_cap = accel_cap.min(r);
             }
         }
+        // Back-off: stopped nose to nose with a standing actor that is not queued ahead in
+        // the ego's direction (a car turning across, an oncoming car that waits because the
+        // ego stands in its way), neither can go forward: reverse a few metres to give it
+        // room, at most twice per actor.
+        if self.back_off.is_none() && obs.block_time_s > BACK_OFF_AFTER_S {
+            if let Some(Why::Leader(id)) = limited_by {
+                let gap = stops
+                    .iter()
+                    .filter(|s| s.why == Why::Leader(id))
+                    .map(|s| s.gap)
+                    .fold(f64::INFINITY, f64::min);
+                let done = self.back_offs.get(&id).copied().unwrap_or(0);
+                let across = tracks.iter().find(|t| t.id == id).is_some_and(|t| {
+                    t.speed() < MOVING_MPS
+                        && path::wrap_pi(t.yaw - e.yaw_deg.to_radians()).abs() > 35f64.to_radians()
+                });
+                if across
+                    && gap < 8.0
+                    && done < BACK_OFF_MAX
+                    && rear_clear(&tracks, [e.x, e.y, e.yaw_deg], hl, hw, BACK_OFF_M + 1.5)
+                {
+                    self.back_offs.insert(id, done + 1);
+                    self.back_off = Some(([e.x, e.y], now));
+                }
+            }
+        }
+        if let Some((p0, t0)) = self.back_off {
+            let moved = (e.x - p0[0]).hypot(e.y - p0[1]);
+            if moved >= BACK_OFF_M
+                || now - t0 > 8.0
+                || !rear_clear(&tracks, [e.x, e.y, e.yaw_deg], hl, hw, 1.0)
+            {
+                self.back_off = None;
+            } else {
+                // Straight back at walking pace (`speed_mps` is negative in reverse).
+                let throttle = if -e.speed_mps < 1.0 { 0.3 } else { 0.0 };
+                self.last = Decision {
+                    target_speed_mps: 0.0,
+                    limited_by,
+                    offset_m: offset.at(ego.s),
+                    passing: matches!(self.lateral, Lateral::Pass(_)),
+                    aside: matches!(self.lateral, Lateral::Aside { .. }),
+                    backing: true,
+                };
+                return Control {
+                    throttle,
+                    steer: 0.0,
+                    brake: 0.0,
+                    hand_brake: false,
+                    reverse: true,
+                };
+            }
+        }
         let mut accel = (SPEED_GAIN * (v_target - v)).clamp(-params.max_brake_mps2, MAX_ACCEL);
         accel = accel.min(accel_cap.max(-params.max_brake_mps2));
         // Hold (full brake) once stopping is all that is left, or when a stop is due now.
@@ -355,6 +466,7 @@ impl Agent for Expert {
             offset_m: offset.at(ego.s),
             passing: matches!(self.lateral, Lateral::Pass(_)),
             aside: matches!(self.lateral, Lateral::Aside { .. }),
+            backing: false,
         };
         Control {
             throttle,
