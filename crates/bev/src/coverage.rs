@@ -7,21 +7,25 @@
 //! up: abutting shapes (road chunks, neighbouring lanes) meet without seams, overlaps clamp
 //! to full coverage.
 
-/// Accumulation buffer for one layer at a time: `rows x (cols + 2)`.
+/// Accumulation buffer for one layer at a time: `rows` rows of `W` cells, of which the
+/// first `cols + 2` are used (a shape's area spills up to two cells past the last column).
 pub struct CoverageAccumulator {
     cols: usize,
     rows: usize,
     /// `cols`, `rows` as f32 (u64 -> f32 is a multi-instruction conversion).
     cols_f: f32,
     rows_f: f32,
-    stride: usize,
-    acc: Vec<f32>,
+    acc: Vec<[f32; W]>,
     /// Touched cells per row: a bit per `BLOCK`-column block.
     dirty: Vec<u64>,
     /// Touched rows r0..r1.
     r0: usize,
     r1: usize,
 }
+
+/// Buffer row length: a power of two, so cell indices masked with `W - 1` (a no-op: they
+/// are at most `cols + 1`) need no bounds checks in the edge loop.
+const W: usize = 256;
 
 /// Columns per dirty-tracking block.
 const BLOCK: usize = 8;
@@ -75,15 +79,17 @@ fn max(a: f32, b: f32) -> f32 {
 
 impl CoverageAccumulator {
     pub fn new(cols: usize, rows: usize) -> CoverageAccumulator {
-        assert!(cols + 2 <= 64 * BLOCK, "at most {} columns", 64 * BLOCK - 2);
-        let stride = cols + 2;
+        assert!(
+            cols + 2 <= W && cols + 2 <= 64 * BLOCK,
+            "at most {} columns",
+            W - 2
+        );
         CoverageAccumulator {
             cols,
             rows,
             cols_f: cols as f32,
             rows_f: rows as f32,
-            stride,
-            acc: vec![0.0; stride * rows],
+            acc: vec![[0.0; W]; rows],
             dirty: vec![0; rows],
             r0: usize::MAX,
             r1: 0,
@@ -187,12 +193,11 @@ impl CoverageAccumulator {
         let (r0, r1) = (r0 as usize, r1 as usize);
         self.r0 = self.r0.min(r0);
         self.r1 = self.r1.max(r1);
-        let stride = self.stride;
         let mut ya = y_top;
         let mut row_end = r0 as f32 + 1.0;
         for (row, dirty) in (r0..r1).zip(&mut self.dirty[r0..r1]) {
             let yb = min(row_end, y_bot);
-            self.acc[row * stride] += (yb - ya) * dir;
+            self.acc[row][0] += (yb - ya) * dir;
             *dirty |= 1;
             (ya, row_end) = (yb, row_end + 1.0);
         }
@@ -233,15 +238,12 @@ impl CoverageAccumulator {
         let (r0, r1) = (r0 as usize, r1 as usize);
         self.r0 = self.r0.min(r0);
         self.r1 = self.r1.max(r1);
-        let stride = self.stride;
-        let acc = &mut self.acc[..];
         // Row by row, with the row's top and bottom as running f32 values (no int -> float
         // conversion per row) and x at both from the edge's start (no drift).
         let mut ya = y_top;
         let mut xa = p[0] + (ya - p[1]) * dxdy;
         let mut row_end = r0 as f32 + 1.0;
-        let mut base = r0 * stride;
-        for dirty in &mut self.dirty[r0..r1] {
+        for (line, dirty) in self.acc[r0..r1].iter_mut().zip(&mut self.dirty[r0..r1]) {
             let yb = min(row_end, y_bot);
             let xb = p[0] + (yb - p[1]) * dxdy;
             let d = (yb - ya) * dir;
@@ -250,17 +252,16 @@ impl CoverageAccumulator {
             // x0 >= 0 (up to rounding, where truncation still gives 0): truncation is floor.
             let c0 = trunc(x0);
             let x0i = c0 as f32;
-            let c0 = c0 as usize;
-            let line = &mut acc[base..base + stride];
-            base += stride;
+            let c0 = c0 as usize & (W - 1);
             if x1 <= x0i + 1.0 {
                 // Within one cell: its share right of the mean x carries to the next cell.
                 let xm = 0.5 * (x0 + x1) - x0i;
+                let c1 = (c0 + 1) & (W - 1);
                 line[c0] += d * (1.0 - xm);
-                line[c0 + 1] += d * xm;
-                *dirty |= blocks(c0, c0 + 2);
+                line[c1] += d * xm;
+                *dirty |= (1 << (c0 / BLOCK)) | (1 << (c1 / BLOCK));
             } else {
-                let c1 = ceil_i32(x1) as usize; // one past the last crossed cell
+                let c1 = ceil_i32(x1) as usize & (W - 1); // one past the last crossed cell
                 let s = 1.0 / (x1 - x0);
                 let f0 = x0 - x0i;
                 let a0 = 0.5 * s * (1.0 - f0) * (1.0 - f0);
@@ -296,7 +297,7 @@ impl CoverageAccumulator {
             if dirty == 0 {
                 continue;
             }
-            let base = row * self.stride;
+            let line = &mut self.acc[row];
             let out = row * cols;
             let mut sum = 0.0f32;
             let mut b = dirty.trailing_zeros() as usize;
@@ -307,7 +308,7 @@ impl CoverageAccumulator {
                 let mut c = c0;
                 while c < c1 {
                     let ce = (c + RUN).min(c1);
-                    for (r, v) in run.iter_mut().zip(&mut self.acc[base + c..base + ce]) {
+                    for (r, v) in run.iter_mut().zip(&mut line[c..ce]) {
                         sum += *v;
                         *v = 0.0;
                         *r = sum.abs().min(1.0);
@@ -334,7 +335,7 @@ impl CoverageAccumulator {
                 }
             }
             // Contributions beyond the last column (edges clamped to the right border).
-            for v in &mut self.acc[base + cols..base + self.stride] {
+            for v in &mut line[cols..cols + 2] {
                 *v = 0.0;
             }
         }
@@ -347,6 +348,7 @@ impl CoverageAccumulator {
 const RUN: usize = 64;
 
 /// A run of resolved coverage.
+#[derive(Clone, Copy)]
 pub enum Run<'a> {
     /// One coverage per pixel.
     Cells(&'a [f32]),
@@ -368,7 +370,7 @@ mod tests {
             Run::Cells(c) => out[i..i + c.len()].copy_from_slice(c),
             Run::Constant(n, a) => out[i..i + n].fill(a),
         });
-        assert!(acc.acc.iter().all(|&v| v == 0.0), "drain clears");
+        assert!(acc.acc.iter().flatten().all(|&v| v == 0.0), "drain clears");
         out
     }
 
