@@ -37,6 +37,9 @@ impl std::str::FromStr for BackboneKind {
     }
 }
 
+/// Feature stages of both backbones (torchvision's `features`: stem, 7 MBConv stages, head).
+pub const BACKBONE_STAGES: i64 = 9;
+
 /// Sizes and rates of the PRIBOOT network (defaults: the authors' `agent.yaml`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -72,6 +75,12 @@ pub struct ModelConfig {
     pub stochastic_depth: f64,
     /// Dropout inside the speed branch (0.5).
     pub speed_dropout: f64,
+    /// Training-time freeze of the backbone's first stages, counted as torchvision's
+    /// `features[..n]` (0 the stem, 1-7 the MBConv stages, 8 the head conv; 0 = nothing frozen,
+    /// the original recipe). Frozen stages keep their (ImageNet) weights: they run without
+    /// gradients with BatchNorm on its running statistics, and the optimiser never sees them.
+    /// A cheaper step on the CPU (`--scale small`); inference is the same either way.
+    pub freeze_backbone_stages: i64,
 }
 
 impl Default for ModelConfig {
@@ -93,6 +102,7 @@ impl Default for ModelConfig {
             classifier_dropout: 0.2,
             stochastic_depth: 0.2,
             speed_dropout: 0.5,
+            freeze_backbone_stages: 0,
         }
     }
 }
@@ -131,6 +141,12 @@ impl ModelConfig {
             return Err(ModelError::InvalidConfig(format!(
                 "crop_size {} is larger than resize_size {}",
                 self.crop_size, self.resize_size
+            )));
+        }
+        if !(0..=BACKBONE_STAGES).contains(&self.freeze_backbone_stages) {
+            return Err(ModelError::InvalidConfig(format!(
+                "freeze_backbone_stages must be in 0..={BACKBONE_STAGES}, got {}",
+                self.freeze_backbone_stages
             )));
         }
         if self.target_point_index < 0 || self.target_point_index + 2 > self.measurements {

@@ -15,10 +15,11 @@
 //! are reset per epoch. A resumed run therefore ends with the same weights as an
 //! uninterrupted one (same device and thread count).
 use crate::adam::{Adam, AdamConfig};
+use crate::backbone::frozen_var_prefixes;
 use crate::batch::BatchSource;
 use crate::config::ModelConfig;
 use crate::error::{ModelError, Result};
-use crate::model::{checkpoint_files, Model};
+use crate::model::{checkpoint_files, Model, BACKBONE_PREFIX};
 use crate::plot::write_curves_png;
 use crate::train::weighted_loss;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -65,6 +66,14 @@ pub struct TrainRunConfig {
     pub seed: u64,
     /// Also keep `epoch_NNNN/` every this many epochs (0 = only `last/` and `best/`).
     pub keep_every: u64,
+    /// End an epoch after this many training samples (0 = every sample, the original
+    /// recipe). The loader shuffles per epoch, so short epochs see different samples: a
+    /// validation curve with several points in the time of one full pass.
+    pub samples_per_epoch: usize,
+    /// Validate on every k-th batch of the validation source (1 = all of it, the original
+    /// recipe). Validation batches come in route and frame order, so a stride still covers
+    /// every validation route evenly, at 1/k of the cost.
+    pub val_batch_stride: usize,
 }
 
 impl Default for TrainRunConfig {
@@ -84,6 +93,8 @@ impl Default for TrainRunConfig {
             speed_weight: 0.05,
             seed: 0,
             keep_every: 0,
+            samples_per_epoch: 0,
+            val_batch_stride: 1,
         }
     }
 }
@@ -94,6 +105,9 @@ impl TrainRunConfig {
         let bad = |m: &str| Err(ModelError::InvalidConfig(m.to_string()));
         if self.batch_size == 0 {
             return bad("batch_size must be > 0");
+        }
+        if self.val_batch_stride == 0 {
+            return bad("val_batch_stride must be > 0");
         }
         if !self.lr.is_finite() || self.lr <= 0.0 {
             return bad("lr must be a positive number");
@@ -254,6 +268,7 @@ pub fn train_run(
         } else if let Some(w) = &cfg.backbone_weights {
             model.load_backbone(w)?;
         }
+        freeze_backbone(&model);
         let adam = Adam::new(&model.vs, adam_config(cfg));
         (model, adam, RunState::default())
     };
@@ -263,7 +278,13 @@ pub fn train_run(
     )?;
 
     let bar = if opts.progress {
-        ProgressBar::new(train.len_hint().unwrap_or(0) as u64)
+        let len = train.len_hint().unwrap_or(0);
+        let cap = if cfg.samples_per_epoch > 0 {
+            cfg.samples_per_epoch
+        } else {
+            usize::MAX
+        };
+        ProgressBar::new(len.min(cap) as u64)
     } else {
         ProgressBar::hidden()
     };
@@ -310,6 +331,23 @@ pub fn train_run(
     })
 }
 
+/// Takes the variables of the backbone stages frozen by `freeze_backbone_stages` out of
+/// training (`requires_grad` off, so [`Adam`] never holds them); returns how many tensors.
+pub fn freeze_backbone(model: &Model) -> usize {
+    let prefixes: Vec<String> = frozen_var_prefixes(model.config())
+        .into_iter()
+        .map(|p| format!("{BACKBONE_PREFIX}{p}"))
+        .collect();
+    let mut n = 0;
+    for (name, t) in model.vs.variables() {
+        if prefixes.iter().any(|p| name.starts_with(p.as_str())) {
+            let _ = t.set_requires_grad(false);
+            n += 1;
+        }
+    }
+    n
+}
+
 fn adam_config(cfg: &TrainRunConfig) -> AdamConfig {
     AdamConfig {
         lr: cfg.lr,
@@ -334,6 +372,7 @@ fn resume(cfg: &TrainRunConfig, out_dir: &Path, device: Device) -> Result<(Model
         ));
     }
     let model = Model::load(&last, device)?;
+    freeze_backbone(&model);
     let mut adam = Adam::new(&model.vs, adam_config(cfg));
     adam.load(&last.join(OPTIMIZER_FILE), state.step)?;
     let mut state = state;
@@ -431,6 +470,9 @@ fn run_epoch(
             sums.mean().0,
             sums.samples as f64 / secs.max(1e-9)
         ));
+        if cfg.samples_per_epoch > 0 && sums.samples >= cfg.samples_per_epoch as u64 {
+            break;
+        }
     }
     if sums.samples == 0 {
         return Err(ModelError::Data(format!(
@@ -468,7 +510,12 @@ pub fn validate(
     let device = model.device();
     let mut sums = Sums::default();
     val.reset(epoch);
+    let mut index = 0usize;
     while let Some(host) = val.next_batch()? {
+        index += 1;
+        if (index - 1) % cfg.val_batch_stride != 0 {
+            continue;
+        }
         let chunk = if cfg.micro_batch == 0 {
             host.len
         } else {

@@ -285,3 +285,99 @@ fn gradient_clipping_caps_the_global_norm() {
     let after = adam.clip_grad_norm(1e9);
     assert!((after - 1e-3).abs() < 1e-6, "{after}");
 }
+
+#[test]
+fn frozen_backbone_stages_keep_their_weights_and_statistics_while_the_rest_trains() {
+    tch::set_num_threads(2);
+    // Stem + MBConv stages 1-3 frozen (Lite0 blocks 0-4).
+    let cfg = TrainRunConfig {
+        model: ModelConfig {
+            freeze_backbone_stages: 4,
+            ..tiny().model
+        },
+        epochs: 2,
+        ..tiny()
+    };
+    let dir = scratch("frozen");
+    // The initial weights: the same seed builds the same network.
+    tch::manual_seed(cfg.seed as i64);
+    let init = named_weights(&Model::new(&cfg.model, Device::Cpu).unwrap());
+    let (t, v) = sources(&cfg);
+    train_run(&cfg, t, v, &dir, &RunOptions::default()).unwrap();
+    let after = load_weights(&dir.join("last"));
+    assert_eq!(init.len(), after.len());
+    let enc = "image_encoder.encoder.";
+    let frozen = |n: &str| {
+        n.starts_with(&format!("{enc}_conv_stem."))
+            || n.starts_with(&format!("{enc}_bn0."))
+            || (0..5).any(|i| n.starts_with(&format!("{enc}_blocks.{i}.")))
+    };
+    let (mut n_frozen, mut moved) = (0, Vec::new());
+    for ((name, a), (name_b, b)) in init.iter().zip(&after) {
+        assert_eq!(name, name_b);
+        let same = a.equal(b);
+        if frozen(name) {
+            n_frozen += 1;
+            // Weights and BatchNorm running statistics alike: BN ran in eval mode.
+            assert!(same, "frozen {name} changed");
+        } else if !same {
+            moved.push(name.clone());
+        }
+    }
+    assert!(n_frozen > 20, "{n_frozen} frozen tensors");
+    for must_train in [
+        format!("{enc}_blocks.5._project_conv.weight"),
+        format!("{enc}_bn1.running_mean"),
+        "output_traj.weight".to_string(),
+    ] {
+        assert!(moved.contains(&must_train), "{must_train} did not train");
+    }
+    // The optimiser holds only the trainable tensors: a resume must rebuild the freeze.
+    let resumed = TrainRunConfig { epochs: 3, ..cfg };
+    let (t, v) = sources(&resumed);
+    let opts = RunOptions {
+        resume: true,
+        ..RunOptions::default()
+    };
+    train_run(&resumed, t, v, &dir, &opts).unwrap();
+    let again = load_weights(&dir.join("last"));
+    for ((name, a), (_, b)) in init.iter().zip(&again) {
+        if frozen(name) {
+            assert!(a.equal(b), "frozen {name} changed after resume");
+        }
+    }
+}
+
+#[test]
+fn samples_per_epoch_ends_an_epoch_early_and_val_stride_skips_batches() {
+    tch::set_num_threads(2);
+    let cfg = TrainRunConfig {
+        epochs: 2,
+        samples_per_epoch: 4,
+        val_batch_stride: 2,
+        ..tiny()
+    };
+    let dir = scratch("capped");
+    let train = VecSource::new(synthetic_batches(&cfg.model, 3, 4, 40, 11));
+    let val = VecSource::new(synthetic_batches(&cfg.model, 3, 3, 32, 12));
+    let s = train_run(&cfg, train, val, &dir, &RunOptions::default()).unwrap();
+    assert_eq!(s.state.step, 2, "one batch of 4 per epoch, not 3");
+    assert!(s.state.history.iter().all(|r| r.train_samples == 4));
+    // Stride 2 over 3 validation batches: batches 1 and 3 (the same as the run computed).
+    let model = Model::load(&dir.join("last"), Device::Cpu).unwrap();
+    let batches = synthetic_batches(&cfg.model, 3, 3, 32, 12);
+    let picked = vec![batches[0].clone(), batches[2].clone()];
+    let all = TrainRunConfig {
+        val_batch_stride: 1,
+        ..cfg.clone()
+    };
+    let strided = validate(&cfg, &model, &mut VecSource::new(batches), 0).unwrap();
+    let by_hand = validate(&all, &model, &mut VecSource::new(picked), 0).unwrap();
+    assert_eq!(strided, by_hand);
+    assert!(TrainRunConfig {
+        val_batch_stride: 0,
+        ..tiny()
+    }
+    .validate()
+    .is_err());
+}

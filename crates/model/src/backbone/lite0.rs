@@ -4,6 +4,7 @@
 //! TensorFlow "same" padding, BN eps 1e-3 / momentum 0.01.
 use super::b0::STAGES;
 use super::layers::{global_pool, stochastic_depth, Act, BnParams, ConvBn, ConvSpec, Padding};
+use super::{run_part, Frozen};
 use tch::nn;
 use tch::Tensor;
 
@@ -102,6 +103,8 @@ pub struct EfficientNetLite0 {
     head: ConvBn,
     fc: nn::Linear,
     dropout: f64,
+    /// Training-time freeze (set by `Backbone::new` from the config).
+    pub(crate) frozen: Frozen,
 }
 
 impl EfficientNetLite0 {
@@ -156,15 +159,18 @@ impl EfficientNetLite0 {
             head,
             fc,
             dropout,
+            frozen: Frozen::default(),
         }
     }
 
     pub fn forward_t(&self, x: &Tensor, train: bool) -> Tensor {
-        let mut h = self.stem.forward_t(x, train);
-        for b in &self.blocks {
-            h = b.forward_t(&h, train);
+        // Frozen leading parts (`ModelConfig::freeze_backbone_stages`) run as in eval.
+        let f = self.frozen;
+        let mut h = run_part(train, f.stem, |t| self.stem.forward_t(x, t));
+        for (i, b) in self.blocks.iter().enumerate() {
+            h = run_part(train, i < f.blocks, |t| b.forward_t(&h, t));
         }
-        let h = global_pool(&self.head.forward_t(&h, train));
+        let h = global_pool(&run_part(train, f.head, |t| self.head.forward_t(&h, t)));
         h.dropout(self.dropout, train).apply(&self.fc)
     }
 }

@@ -8,6 +8,7 @@ pub use layers::linear;
 pub use lite0::EfficientNetLite0;
 
 use crate::config::{BackboneKind, ModelConfig};
+use b0::STAGES;
 use tch::{nn, Tensor};
 
 #[derive(Debug)]
@@ -24,10 +25,17 @@ impl Backbone {
             cfg.classifier_dropout,
             cfg.stochastic_depth,
         );
+        let frozen = Frozen::of(cfg.freeze_backbone_stages);
         match cfg.backbone {
-            BackboneKind::EfficientnetB0 => Backbone::B0(EfficientNetB0::new(p, c, n, d, sd)),
+            BackboneKind::EfficientnetB0 => {
+                let mut m = EfficientNetB0::new(p, c, n, d, sd);
+                m.frozen = frozen;
+                Backbone::B0(m)
+            }
             BackboneKind::EfficientnetLite0 => {
-                Backbone::Lite0(EfficientNetLite0::new(p, c, n, d, sd))
+                let mut m = EfficientNetLite0::new(p, c, n, d, sd);
+                m.frozen = frozen;
+                Backbone::Lite0(m)
             }
         }
     }
@@ -38,5 +46,92 @@ impl Backbone {
             Backbone::B0(m) => m.forward_t(x, train),
             Backbone::Lite0(m) => m.forward_t(x, train),
         }
+    }
+}
+
+/// The parts a training-time freeze of the first `stages` feature stages covers
+/// (`ModelConfig::freeze_backbone_stages`: 0 the stem, 1-7 the MBConv stages, 8 the head).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub(crate) struct Frozen {
+    pub stem: bool,
+    /// Leading MBConv blocks (all stages' blocks in order).
+    pub blocks: usize,
+    pub head: bool,
+}
+
+impl Frozen {
+    pub fn of(stages: i64) -> Frozen {
+        let mbconv_stages = (stages - 1).clamp(0, STAGES.len() as i64) as usize;
+        Frozen {
+            stem: stages >= 1,
+            blocks: STAGES[..mbconv_stages].iter().map(|s| s.5 as usize).sum(),
+            head: stages >= 9,
+        }
+    }
+}
+
+/// Runs one part of the backbone: as usual, or, for a frozen part in training, without
+/// gradients and with BatchNorm on its running statistics.
+pub(crate) fn run_part(train: bool, frozen: bool, f: impl FnOnce(bool) -> Tensor) -> Tensor {
+    if train && frozen {
+        tch::no_grad(|| f(false))
+    } else {
+        f(train)
+    }
+}
+
+/// Name prefixes (below the backbone's own path, each ending in `.`) of the variables a
+/// freeze of `cfg.freeze_backbone_stages` covers: what the trainer keeps out of the optimiser.
+pub fn frozen_var_prefixes(cfg: &ModelConfig) -> Vec<String> {
+    let f = Frozen::of(cfg.freeze_backbone_stages);
+    let mut v = Vec::new();
+    match cfg.backbone {
+        BackboneKind::EfficientnetB0 => {
+            // torchvision numbering: features.0 stem, features.1-7 stages, features.8 head.
+            for s in 0..cfg.freeze_backbone_stages.clamp(0, 9) {
+                v.push(format!("features.{s}."));
+            }
+        }
+        BackboneKind::EfficientnetLite0 => {
+            if f.stem {
+                v.extend(["_conv_stem.".to_string(), "_bn0.".to_string()]);
+            }
+            v.extend((0..f.blocks).map(|i| format!("_blocks.{i}.")));
+            if f.head {
+                v.extend(["_conv_head.".to_string(), "_bn1.".to_string()]);
+            }
+        }
+    }
+    v
+}
+
+#[cfg(test)]
+mod freeze_tests {
+    use super::*;
+
+    #[test]
+    fn stages_map_to_blocks() {
+        assert_eq!(Frozen::of(0), Frozen::default());
+        assert_eq!(
+            Frozen::of(1),
+            Frozen {
+                stem: true,
+                blocks: 0,
+                head: false
+            }
+        );
+        // Stem + stages 1-3 (1 + 2 + 2 blocks).
+        assert_eq!(Frozen::of(4).blocks, 5);
+        assert_eq!(Frozen::of(8).blocks, 16);
+        assert!(Frozen::of(9).head && !Frozen::of(8).head);
+        let lite = ModelConfig {
+            backbone: BackboneKind::EfficientnetLite0,
+            freeze_backbone_stages: 2,
+            ..ModelConfig::default()
+        };
+        assert_eq!(
+            frozen_var_prefixes(&lite),
+            ["_conv_stem.", "_bn0.", "_blocks.0."]
+        );
     }
 }
