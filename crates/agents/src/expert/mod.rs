@@ -38,7 +38,7 @@ const CURVE_DECEL: f64 = 2.0;
 /// Props lower than this (half height, metres) are flat: driven over.
 const FLAT_PROP_M: f64 = 0.15;
 /// Highest acceleration asked for, m/s^2.
-const MAX_ACCEL: f64 = 2.5;
+const MAX_ACCEL: f64 = 3.0;
 /// Gain from speed error to acceleration, 1/s.
 const SPEED_GAIN: f64 = 1.5;
 /// An actor standing this long in the lane counts as an obstacle to pass, seconds.
@@ -417,6 +417,11 @@ impl Agent for Expert {
                 {
                     self.back_offs.insert(id, done + 1);
                     self.back_off = Some(([e.x, e.y], now));
+                    // Met while passing (oncoming traffic that waits for the ego to leave
+                    // its lane): give the pass up and merge back once backed off.
+                    if matches!(self.lateral, Lateral::Pass(_)) {
+                        self.lateral = Lateral::Return;
+                    }
                 }
             }
         }
