@@ -19,10 +19,12 @@ use std::time::Instant;
 /// the Leaderboard 2.0 criteria, prints the score table (DS, IRS, RC, IP, per-km infractions)
 /// and writes a Markdown report with the pictures into the output folder.
 ///
-/// Built with `--features torch` it then collects expert demonstrations on short training
-/// routes of the same town, trains a small PRIBOOT model (EfficientNet-Lite0) for a few
-/// epochs on the CPU, drives the first demo route(s) with the PRIBOOT agent, adds its row
-/// to the table and writes a replay GIF with the agent's debug overlay.
+/// Built with `--features torch` it then drives the first demo route(s) with the PRIBOOT
+/// agent on the checkpoint shipped in `assets/demo-model` (EfficientNet-Lite0, trained by
+/// `priboot experiment paper --scale small`; its README says how), adds its row to the
+/// table and writes a replay GIF with the agent's debug overlay. With `--train` (or when
+/// that checkpoint is missing) it instead collects expert demonstrations on short training
+/// routes of the same town and trains a small model for a few epochs on the CPU first.
 ///
 /// Everything is seeded: the same options give the same town, routes and scores.
 #[derive(Args)]
@@ -69,9 +71,13 @@ pub struct DemoArgs {
     /// `source <(scripts/setup_torch.sh --env)` sets); without them from scratch
     #[arg(long)]
     pub backbone_weights: Option<PathBuf>,
-    /// Torch build: drive this PRIBOOT checkpoint instead of collecting and training one
+    /// Torch build: drive this PRIBOOT checkpoint (default: the shipped assets/demo-model)
     #[arg(long)]
     pub checkpoint: Option<PathBuf>,
+    /// Torch build: collect demonstrations and train a small model here (tens of minutes on
+    /// two cores) instead of driving the shipped checkpoint
+    #[arg(long, conflicts_with = "checkpoint")]
+    pub train: bool,
 }
 
 /// The torch-free build has no PRIBOOT part.
@@ -157,7 +163,7 @@ pub fn run(a: DemoArgs) -> anyhow::Result<()> {
     let pri = {
         step(
             5,
-            "PRIBOOT: expert demonstrations, a small Lite0 model trained on the CPU, driving",
+            "PRIBOOT: the agent on a trained Lite0 checkpoint, driving",
         );
         Some(priboot::run(&a, out, &town, &route_file)?)
     };
@@ -210,8 +216,9 @@ fn report_markdown(
         if a.no_gif { " --no-gif" } else { "" },
         if cfg!(feature = "torch") {
             format!(
-                " (torch build; PRIBOOT options: `--train-routes {} --train-route-length {} \
+                " (torch build; PRIBOOT options: `{}--train-routes {} --train-route-length {} \
                  --train-epochs {} --priboot-routes {} --priboot-max-s {}`{})",
+                if a.train { "--train " } else { "" },
                 a.train_routes,
                 a.train_route_length,
                 a.train_epochs,
@@ -295,12 +302,11 @@ fn priboot_section(
         .rows
         .extend(report::global_table("priboot", &global).rows);
     let _ = writeln!(md, "\n## PRIBOOT\n");
-    if let Some(c) = &a.checkpoint {
+    if let Some(c) = &p.checkpoint_note {
         let _ = writeln!(
             md,
-            "The PRIBOOT agent on the given checkpoint `{}` (no demonstrations or training in \
-             this run) drove demo route(s) {}, each stopped after {:.0} simulated seconds.\n",
-            c.display(),
+            "The PRIBOOT agent on {c} (no demonstrations or training in this run) drove demo \
+             route(s) {}, each stopped after {:.0} simulated seconds.\n",
             p.route_ids.join(", "),
             a.priboot_max_s
         );
@@ -327,10 +333,10 @@ fn priboot_section(
     }
     let _ = writeln!(
         md,
-        "**Read these numbers for what they are**: a network trained for minutes on a few \
-         hundred metres of driving is not a good driver, and a route cut at {:.0} s cannot \
-         reach a high route completion. This part shows the pipeline end to end (collect, \
-         train, drive, score, replay); the paper's comparison is `priboot experiment paper`.\n",
+        "**Read these numbers for what they are**: a network trained on the CPU on well under \
+         a kilometre of driving is not a good driver, and a route cut at {:.0} s cannot \
+         reach a high route completion. This part shows the pipeline end to end (train, \
+         drive, score, replay); the paper's comparison is `priboot experiment paper`.\n",
         a.priboot_max_s
     );
     md.push_str(&table.to_markdown());

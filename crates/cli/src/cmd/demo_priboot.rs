@@ -1,7 +1,8 @@
-//! The PRIBOOT part of `priboot demo` (torch builds only): expert demonstrations on short
-//! training routes of the demo town, a small Lite0 model trained for a few epochs on the
-//! CPU, the PRIBOOT agent driving the first demo routes, and a replay GIF of the first one
-//! with the agent's debug overlay (waypoints, aim, rule bar).
+//! The PRIBOOT part of `priboot demo` (torch builds only): the PRIBOOT agent on the shipped
+//! checkpoint (`assets/demo-model`), a given one, or (`--train`, or the shipped one missing)
+//! a small Lite0 model trained here on expert demonstrations of short training routes of
+//! the demo town, driving the first demo routes, and a replay GIF of the first one with the
+//! agent's debug overlay (waypoints, aim, rule bar).
 
 use super::super::learned::TorchPolicy;
 use super::super::{collect, routes, train};
@@ -29,6 +30,14 @@ pub struct PribootPart {
     /// (stage, seconds).
     pub seconds: Vec<(&'static str, f64)>,
     pub weights: Option<PathBuf>,
+    /// The checkpoint driven when none was trained in this run (for the report).
+    pub checkpoint_note: Option<String>,
+}
+
+/// The checkpoint shipped with the sources (`assets/demo-model`, README there: the exact
+/// command that made it). Found through the source tree this binary was built from.
+pub fn shipped_checkpoint() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/demo-model")
 }
 
 /// The agent that records a BEV frame with its debug overlay every `GIF_EVERY` ticks of
@@ -134,16 +143,38 @@ pub fn run(
     let results = out.join("results_priboot.json");
 
     let weights = lite0_weights(a);
-    let (checkpoint, train_samples) = match &a.checkpoint {
+    let shipped = shipped_checkpoint();
+    let shipped_ok = shipped.join(priboot_model::model::WEIGHTS_FILE).is_file();
+    let (checkpoint, train_samples, checkpoint_note) = match &a.checkpoint {
         Some(c) => (
             c.clone(),
             format!("none (the given checkpoint {})", c.display()),
+            Some(format!("the given checkpoint `{}`", c.display())),
+        ),
+        None if !a.train && shipped_ok => (
+            shipped.clone(),
+            "none (the shipped checkpoint)".to_string(),
+            Some(format!(
+                "the shipped checkpoint `assets/demo-model` ({}; see its README.md for how \
+                 it was trained)",
+                shipped.display()
+            )),
         ),
         None => {
+            if !a.train {
+                eprintln!(
+                    "priboot demo: the shipped PRIBOOT checkpoint {} is missing (no {}); \
+                     collecting demonstrations and training a small model instead, which \
+                     takes tens of minutes on two cores (--checkpoint DIR drives another one)",
+                    shipped.display(),
+                    priboot_model::model::WEIGHTS_FILE
+                );
+            }
             let samples = collect_and_train(a, out, town, &weights, &mut seconds)?;
-            (train_dir.join("best"), samples)
+            (train_dir.join("best"), samples, None)
         }
     };
+    println!("  PRIBOOT checkpoint: {}", checkpoint.display());
     let t = Instant::now();
     let device = priboot_model::tch::Device::Cpu;
     priboot_model::set_threads(2);
@@ -216,6 +247,7 @@ pub fn run(
         train_samples,
         seconds,
         weights,
+        checkpoint_note,
     })
 }
 
@@ -276,6 +308,9 @@ fn collect_and_train(
     });
     if let Some(w) = weights {
         cfg["backbone_weights"] = serde_json::json!(w);
+        // As `experiment paper --scale small`: the ImageNet stages up to 5 stay frozen, a
+        // step ~2.6× cheaper on the CPU (docs/experiment.md).
+        cfg["model"]["freeze_backbone_stages"] = serde_json::json!(6);
     }
     let cfg_path = out.join("train_config.json");
     std::fs::write(&cfg_path, serde_json::to_string_pretty(&cfg)? + "\n")
@@ -306,4 +341,21 @@ fn collect_and_train(
     );
 
     Ok(train_samples)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_shipped_checkpoint_loads_as_the_agent_s_policy() {
+        let ckpt = shipped_checkpoint();
+        let policy = TorchPolicy::load(&ckpt, priboot_model::tch::Device::Cpu);
+        assert!(policy.is_ok(), "{:#}", policy.err().unwrap());
+        // Within the 20 MB the repository allows for it.
+        let bytes = std::fs::metadata(ckpt.join(priboot_model::model::WEIGHTS_FILE))
+            .unwrap()
+            .len();
+        assert!(bytes <= 20_000_000, "{bytes} bytes");
+    }
 }

@@ -67,6 +67,10 @@ pub struct PaperArgs {
     /// libtorch threads for training and the networks
     #[arg(long, default_value_t = 2)]
     pub threads: i32,
+    /// Train and evaluate only these networks (priboot, wo_aug, w_masks; comma-separated;
+    /// default all); the others are reported as not run
+    #[arg(long, value_delimiter = ',')]
+    pub variants: Option<Vec<String>>,
 }
 
 pub fn run(a: ExperimentArgs) -> anyhow::Result<()> {
@@ -309,8 +313,37 @@ fn run_paper(a: PaperArgs) -> anyhow::Result<()> {
             .to_string()
     });
     let mut curves = Vec::new();
-    let mut trained: Vec<(plan::Variant, PathBuf)> = Vec::new();
+    let mut policies_to_time: Vec<Box<dyn timing::TimedStep>> = vec![Box::new(timing::Timed {
+        label: "PRIBOOT rules on a constant policy (no network)".into(),
+        network: false,
+        agent: PribootAgent::new(ConstantPolicy::straight(4.0)),
+    })];
+    // Each network is evaluated right after its training, so a run cut short (the hour on
+    // two cores) has PRIBOOT's scores before the ablations'.
+    if let Some(sel) = &a.variants {
+        if let Some(bad) = sel
+            .iter()
+            .find(|s| !VARIANTS.iter().any(|v| v.id == s.as_str()))
+        {
+            bail!("--variants: unknown network {bad:?} (priboot, wo_aug, w_masks)");
+        }
+    }
     for v in VARIANTS {
+        if let Some(sel) = &a.variants {
+            if !sel.iter().any(|s| s == v.id) {
+                let files = plan
+                    .val_towns
+                    .iter()
+                    .map(|t| (t.name.clone(), l.results(v.id, &t.name)))
+                    .collect();
+                agents.push(AgentResults {
+                    label: v.label.to_string(),
+                    files,
+                    missing: Some("not run (left out with --variants)".to_string()),
+                });
+                continue;
+            }
+        }
         let cfg_path = l.train_config(v.id);
         let cfg = plan.train_config(&v, a.backbone_weights.as_deref());
         std::fs::write(&cfg_path, serde_json::to_string_pretty(&cfg)? + "\n")
@@ -348,30 +381,20 @@ fn run_paper(a: PaperArgs) -> anyhow::Result<()> {
                 "no torch build (see the top of the report)",
             );
         }
+        let mut checkpoint = None;
         if no_torch.is_none() || steps.done(&name) {
             steps.run(&name, &command_line(&av), || train::run(parse(&av[1..])?))?;
-            trained.push((v, run_dir.join("best")));
+            checkpoint = Some(run_dir.join("best"));
         }
         let csv = run_dir.join("curves.csv");
         if csv.exists() {
             curves.push((v.label.to_string(), csv));
         }
-    }
-    let mut policies_to_time: Vec<Box<dyn timing::TimedStep>> = vec![Box::new(timing::Timed {
-        label: "PRIBOOT rules on a constant policy (no network)".into(),
-        network: false,
-        agent: PribootAgent::new(ConstantPolicy::straight(4.0)),
-    })];
-    for v in VARIANTS {
         let files: Vec<(String, PathBuf)> = plan
             .val_towns
             .iter()
             .map(|t| (t.name.clone(), l.results(v.id, &t.name)))
             .collect();
-        let checkpoint = trained
-            .iter()
-            .find(|(t, _)| t.id == v.id)
-            .map(|(_, c)| c.clone());
         let missing = match (&no_torch, checkpoint) {
             (Some(_), _) => {
                 Some("not trained: no torch build (see the top of the report)".to_string())
@@ -436,11 +459,17 @@ fn run_paper(a: PaperArgs) -> anyhow::Result<()> {
     };
 
     // 7. The report (always redrawn: it only reads the files above).
-    let command = format!(
+    let mut command = format!(
         "priboot experiment paper --scale {} -o {}",
         plan.scale.name(),
         l.out.display()
     );
+    if let Some(w) = &a.backbone_weights {
+        command.push_str(&format!(" --backbone-weights {}", w.display()));
+    }
+    if let Some(v) = &a.variants {
+        command.push_str(&format!(" --variants {}", v.join(",")));
+    }
     let md = report::write(&ReportInput {
         plan: &plan,
         command,

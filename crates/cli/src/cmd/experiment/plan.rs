@@ -3,6 +3,13 @@
 
 use clap::ValueEnum;
 
+/// `small`'s backbone freeze with ImageNet weights (measured in docs/experiment.md).
+const SMALL_FREEZE: i64 = 6;
+/// `small`'s epoch length in samples (several validation points in the hour).
+const SMALL_SAMPLES_PER_EPOCH: usize = 2048;
+/// `small` validates on every k-th batch of the held-out training route.
+const SMALL_VAL_BATCH_STRIDE: usize = 8;
+
 /// The sizes of the experiment.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Scale {
@@ -105,6 +112,9 @@ pub struct Training {
     /// `efficientnet_lite0` or `efficientnet_b0`.
     pub backbone: &'static str,
     pub epochs: u64,
+    /// Epochs of a network that starts from scratch (nothing to freeze: every stage trains,
+    /// a slower step on the CPU).
+    pub epochs_from_scratch: u64,
     pub batch_size: usize,
     /// Gradient accumulation: micro-batches of this size (0: none).
     pub micro_batch: usize,
@@ -112,6 +122,13 @@ pub struct Training {
     /// Fraction of the training logs (by route) kept for the validation loss.
     pub val_fraction: f64,
     pub device: &'static str,
+    /// Backbone stages kept frozen at their ImageNet weights (`freeze_backbone_stages`), for
+    /// the variants that start from them; 0: all trained (the original recipe).
+    pub freeze_backbone_stages: i64,
+    /// Training samples per epoch (`samples_per_epoch`; 0: every sample).
+    pub samples_per_epoch: usize,
+    /// Validate on every k-th validation batch (`val_batch_stride`; 1: all).
+    pub val_batch_stride: usize,
 }
 
 /// Everything one scale runs.
@@ -145,17 +162,19 @@ impl Plan {
         let baselines = vec!["autopilot", "expert"];
         let world = priboot_sim::WorldConfig::default();
         match scale {
-            // Sizing (docs/experiment.md): a training step costs ~0.15 s per sample on the
-            // two cores and the closed-loop network ~50 ms per tick, so the three networks
-            // get one epoch of 5 × 150 m of expert driving and the validation routes are
-            // short; collection and the baselines take under a minute.
+            // Sizing (docs/experiment.md): measured under load here, a Lite0 step costs
+            // ~0.12 s a sample with the ImageNet stages up to 5 frozen (0.30 s from scratch)
+            // and the closed-loop network ~50 ms a tick, so the networks see ~8k samples of
+            // ~5 km of expert driving and the validation routes are short.
             Scale::Small => Plan {
                 scale,
                 train_towns,
                 val_towns,
+                // Two 500 m routes a town (~20k frames): an epoch is a shuffled slice of
+                // `samples_per_epoch`, so more driving costs collection seconds, not training.
                 train_routes: RouteSpec {
-                    per_town: 1,
-                    length: "150m".into(),
+                    per_town: 2,
+                    length: "500m".into(),
                     scenarios: true,
                 },
                 val_routes: RouteSpec {
@@ -168,14 +187,19 @@ impl Plan {
                 baselines,
                 training: Training {
                     backbone: "efficientnet_lite0",
-                    // One: the ~7.5k demonstration frames (most at red lights) take ~15 min
-                    // an epoch per network at ~150 ms a sample (docs/experiment.md).
-                    epochs: 1,
+                    // 4 × 2,048 samples with the stages up to 5 frozen (~8.7 samples/s
+                    // under load here); from scratch (w/ masks, ~3.3 samples/s) one epoch,
+                    // about the same wall time as two pretrained ones (docs/experiment.md).
+                    epochs: 4,
+                    epochs_from_scratch: 1,
                     batch_size: 32,
                     micro_batch: 0,
                     patience: 30,
                     val_fraction: 0.2,
                     device: "cpu",
+                    freeze_backbone_stages: SMALL_FREEZE,
+                    samples_per_epoch: SMALL_SAMPLES_PER_EPOCH,
+                    val_batch_stride: SMALL_VAL_BATCH_STRIDE,
                 },
                 timing_frames: 200,
             },
@@ -201,11 +225,15 @@ impl Plan {
                 training: Training {
                     backbone: "efficientnet_b0",
                     epochs: 200,
+                    epochs_from_scratch: 200,
                     batch_size: 256,
                     micro_batch: 64,
                     patience: 30,
                     val_fraction: 0.1,
                     device: "cuda",
+                    freeze_backbone_stages: 0,
+                    samples_per_epoch: 0,
+                    val_batch_stride: 1,
                 },
                 timing_frames: 1000,
             },
@@ -230,11 +258,15 @@ impl Plan {
                 training: Training {
                     backbone: "efficientnet_lite0",
                     epochs: 1,
+                    epochs_from_scratch: 1,
                     batch_size: 8,
                     micro_batch: 0,
                     patience: 30,
                     val_fraction: 0.5,
                     device: "cpu",
+                    freeze_backbone_stages: 0,
+                    samples_per_epoch: 0,
+                    val_batch_stride: 1,
                 },
                 timing_frames: 20,
             },
@@ -249,18 +281,30 @@ impl Plan {
         backbone_weights: Option<&std::path::Path>,
     ) -> serde_json::Value {
         let t = &self.training;
+        let pretrained = v.pretrained && backbone_weights.is_some();
         let mut cfg = serde_json::json!({
             "model": {
                 "backbone": t.backbone,
                 "in_channels": if v.masks { 14 } else { 3 },
             },
-            "epochs": t.epochs,
+            "epochs": if pretrained { t.epochs } else { t.epochs_from_scratch },
             "batch_size": t.batch_size,
             "micro_batch": t.micro_batch,
             "patience": t.patience,
         });
+        if t.val_batch_stride > 1 {
+            cfg["val_batch_stride"] = serde_json::json!(t.val_batch_stride);
+        }
+        if t.samples_per_epoch > 0 {
+            cfg["samples_per_epoch"] = serde_json::json!(t.samples_per_epoch);
+        }
         if let (true, Some(w)) = (v.pretrained, backbone_weights) {
             cfg["backbone_weights"] = serde_json::json!(w);
+            // Only pretrained stages are worth freezing; from scratch everything trains.
+            if t.freeze_backbone_stages > 0 {
+                cfg["model"]["freeze_backbone_stages"] =
+                    serde_json::json!(t.freeze_backbone_stages);
+            }
         }
         cfg
     }
@@ -300,5 +344,18 @@ mod tests {
         assert_eq!(m["model"]["in_channels"], 14);
         assert!(m.get("backbone_weights").is_none());
         assert!(p.train_config(&pri, None).get("backbone_weights").is_none());
+        // small freezes the pretrained stages only; full keeps the original recipe.
+        let frozen = |c: &serde_json::Value| c["model"].get("freeze_backbone_stages").cloned();
+        assert_eq!(
+            frozen(&p.train_config(&pri, Some(w))),
+            Some(SMALL_FREEZE.into())
+        );
+        assert_eq!(frozen(&m), None);
+        assert_eq!(m["epochs"], p.training.epochs_from_scratch);
+        assert_eq!(p.train_config(&pri, Some(w))["epochs"], p.training.epochs);
+        assert_eq!(frozen(&p.train_config(&pri, None)), None);
+        let full = Plan::new(Scale::Full).train_config(&pri, Some(w));
+        assert_eq!(frozen(&full), None);
+        assert!(full.get("samples_per_epoch").is_none());
     }
 }
