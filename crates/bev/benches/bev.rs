@@ -118,28 +118,75 @@ fn main() {
     let mut img = RgbImage::new(FULL_COLS, FULL_ROWS);
     let mut x = vec![0f32; 3 * NET * NET];
     let reps = 10;
-    // `cargo bench -p priboot-bev -- direct`: only the direct network input (for profiling).
+    // `cargo bench -p priboot-bev -- direct`: the direct network input (200 passes, for the
+    // bar and for profiling) beside the straightforward path, with their difference.
     if std::env::args().any(|a| a == "direct") {
         let t = time(&frames, 200, |s| {
             bev.render_network_input_into(s, &mut x);
             black_box(&x);
         });
+        let resize = time(&frames, 3, |s| {
+            black_box(bev.render_network_input_via_resize(s));
+        });
+        // FNV-1a over the bits of every frame's input: the same value from two versions
+        // means they draw identical inputs.
+        let mut h = 0xcbf2_9ce4_8422_2325u64;
+        for s in &frames {
+            bev.render_network_input_into(s, &mut x);
+            for v in &x {
+                for byte in v.to_bits().to_le_bytes() {
+                    h = (h ^ byte as u64).wrapping_mul(0x100_0000_01b3);
+                }
+            }
+        }
         let polys = bev.frame_polygons(&frames[0], priboot_bev::Grid::network());
         let mut per = std::collections::BTreeMap::new();
         for (l, _, p) in &polys {
-            let e = per.entry(*l).or_insert((0usize, 0usize, 0f32));
+            let e = per.entry(*l).or_insert((0usize, 0usize));
             e.0 += 1;
             e.1 += p.len();
-            let (y0, y1) = p
-                .iter()
-                .fold((f32::MAX, f32::MIN), |a, q| (a.0.min(q[1]), a.1.max(q[1])));
-            e.2 += (y1 - y0) * p.len() as f32 * 0.5;
         }
-        println!("{per:?}");
+        println!("first frame, (polygons, vertices) per layer: {per:?}");
         println!(
-            "network input direct: wall {:.3} ms, CPU {:.3} ms (median), {:.3} ms (least pass)",
-            t.0, t.1, t.2
+            "{:<58} {:>10} {:>10} {:>10}",
+            "per frame (ms)", "wall med", "CPU med", "CPU min"
         );
+        row(
+            "network input 3x224x224, direct (ours)        [<= 0.3 ms]",
+            t,
+        );
+        row("network input via full RGB + area resize + crop", resize);
+        report_difference(&mut bev, &frames);
+        println!("checksum of the 50 direct inputs: {h:016x}");
+        // BEV_REFERENCE=FILE: writes the 50 inputs there if FILE does not exist, else
+        // compares them with it (another version's inputs).
+        if let Some(path) = std::env::var_os("BEV_REFERENCE") {
+            let mut all = Vec::with_capacity(frames.len() * x.len());
+            for s in &frames {
+                bev.render_network_input_into(s, &mut x);
+                all.extend_from_slice(&x);
+            }
+            match std::fs::read(&path) {
+                Ok(bytes) if bytes.len() == all.len() * 4 => {
+                    let (mut max, mut n) = (0f32, 0usize);
+                    for (v, b) in all.iter().zip(bytes.chunks_exact(4)) {
+                        let r = f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+                        max = max.max((v - r).abs());
+                        n += (v.to_bits() != r.to_bits()) as usize;
+                    }
+                    println!(
+                        "vs reference inputs: {n} of {} values differ, by at most {max:e}",
+                        all.len()
+                    );
+                }
+                Ok(_) => println!("reference file has another size"),
+                Err(_) => {
+                    let bytes: Vec<u8> = all.iter().flat_map(|v| v.to_le_bytes()).collect();
+                    std::fs::write(&path, bytes).expect("write reference");
+                    println!("wrote reference inputs");
+                }
+            }
+        }
         return;
     }
     let full = time(&frames, reps, |s| {
@@ -166,25 +213,10 @@ fn main() {
     let masks_net = time(&frames, reps, |s| {
         black_box(bev.render_mask_tensor(s));
     });
-    let mut mad = 0.0;
-    for s in &frames {
-        let a = bev.render_network_input(s);
-        let b = bev.render_network_input_via_resize(s);
-        mad += a
-            .iter()
-            .zip(&b)
-            .map(|(p, q)| (p - q).abs() as f64)
-            .sum::<f64>()
-            / a.len() as f64;
-    }
-    mad /= frames.len() as f64;
     println!(
         "{:<58} {:>10} {:>10} {:>10}",
         "per frame (ms)", "wall med", "CPU med", "CPU min"
     );
-    let row = |name: &str, (m, a, l): (f64, f64, f64)| {
-        println!("{name:<58} {m:>10.3} {a:>10.3} {l:>10.3}")
-    };
     row(
         "full 1000x800 RGB, all layers (ours)            [<= 2 ms]",
         full,
@@ -197,6 +229,27 @@ fn main() {
     );
     row("network input via full RGB + area resize + crop", resize);
     row("mask tensor 14x224x224, direct (ours)", masks_net);
+    report_difference(&mut bev, &frames);
+}
+
+fn row(name: &str, (m, a, l): (f64, f64, f64)) {
+    println!("{name:<58} {m:>10.3} {a:>10.3} {l:>10.3}")
+}
+
+/// Prints the mean absolute difference between the direct and the resize-path network input.
+fn report_difference(bev: &mut BevRenderer, frames: &[WorldSnapshot]) {
+    let mut mad = 0.0;
+    for s in frames {
+        let a = bev.render_network_input(s);
+        let b = bev.render_network_input_via_resize(s);
+        mad += a
+            .iter()
+            .zip(&b)
+            .map(|(p, q)| (p - q).abs() as f64)
+            .sum::<f64>()
+            / a.len() as f64;
+    }
+    mad /= frames.len() as f64;
     // ImageNet std ~0.226: x255x0.226 converts back to 8-bit RGB levels.
     println!(
         "direct vs resize network input: mean abs diff {mad:.4} normalised (~{:.2} of 255)",

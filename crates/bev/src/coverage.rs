@@ -79,11 +79,9 @@ fn max(a: f32, b: f32) -> f32 {
 
 impl CoverageAccumulator {
     pub fn new(cols: usize, rows: usize) -> CoverageAccumulator {
-        assert!(
-            cols + 2 <= W && cols + 2 <= 64 * BLOCK,
-            "at most {} columns",
-            W - 2
-        );
+        // (The dirty masks' 64 blocks of `BLOCK` columns cover a whole row too.)
+        const _: () = assert!(W <= 64 * BLOCK);
+        assert!(cols + 2 <= W, "at most {} columns", W - 2);
         CoverageAccumulator {
             cols,
             rows,

@@ -74,11 +74,13 @@ impl Scene {
             f32::NEG_INFINITY,
             f32::NEG_INFINITY,
         );
+        // Plain compares (one minss/maxss each; `f32::min` adds NaN handling): a NaN vertex
+        // is skipped either way, and its polygon is dropped by the rasteriser.
         for p in pts {
-            x0 = x0.min(p[0]);
-            x1 = x1.max(p[0]);
-            y0 = y0.min(p[1]);
-            y1 = y1.max(p[1]);
+            x0 = if p[0] < x0 { p[0] } else { x0 };
+            x1 = if p[0] > x1 { p[0] } else { x1 };
+            y0 = if p[1] < y0 { p[1] } else { y0 };
+            y1 = if p[1] > y1 { p[1] } else { y1 };
         }
         if pts.len() < 3 || x1 <= 0.0 || y1 <= 0.0 || x0 >= cols || y0 >= rows {
             self.pts.truncate(start);
