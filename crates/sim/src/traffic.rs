@@ -45,6 +45,10 @@ pub struct Vehicle {
     stop_wait_s: f64,
     /// Seconds standing behind a scenario actor (a parked or crashed car in its lane).
     pub(crate) blocked_by_scenario_s: f64,
+    /// Seconds below the Traffic Manager's stopped speed (its ALSM idle time).
+    pub(crate) idle_s: f64,
+    /// Seconds held in place by a standing ego it would otherwise drive into.
+    pub(crate) held_by_ego_s: f64,
     /// What limited the last step (for diagnostics).
     pub reason: Reason,
     /// Approach path whose stop sign this vehicle has already honoured.
@@ -170,6 +174,7 @@ impl Occupancy {
 #[derive(Clone, Copy, Debug)]
 pub struct EgoView {
     pub obb: Obb,
+    pub speed_mps: f64,
 }
 
 /// Pedestrians on the carriageway, as obstacles for the vehicles.
@@ -303,6 +308,8 @@ pub fn new_vehicle(
         pose: [pt[0], pt[1], pt[2], yaw],
         stop_wait_s: 0.0,
         blocked_by_scenario_s: 0.0,
+        idle_s: 0.0,
+        held_by_ego_s: 0.0,
         reason: Reason::Free,
         stopped_for: None,
         script: None,
@@ -434,6 +441,16 @@ pub fn update_vehicle(
                     constrain(to_line.max(0.1), 0.0, Reason::ExitFull);
                 } else if junction_blocked(g, occ, conflicts, next, j, idx) {
                     constrain(to_line.max(0.1), 0.0, Reason::Yield);
+                } else if let Some(ego) = ctx.ego.filter(|e| watch_ego && e.speed_mps > 0.5) {
+                    // Nor enter while the ego drives across the connector (it is not on the
+                    // occupancy lists when it crosses lanes): once inside, the car would
+                    // hold in front of the ego and each would wait for the other. (An ego
+                    // standing with its nose over the connectors must not stop the cross
+                    // traffic it may be waiting for; a car it holds gives up, see world.)
+                    let hw = VEHICLES[me.blueprint].extent[1];
+                    if ego_across_path(g, next, &ego.obb, hl, hw) {
+                        constrain(to_line.max(0.1), 0.0, Reason::Yield);
+                    }
                 }
             }
         }
@@ -518,6 +535,34 @@ pub fn update_vehicle(
         }
     }
     Advance::Moved
+}
+
+/// Whether a vehicle of half length `hl` and half width `hw` driving along `path` would
+/// touch the ego somewhere on it while the ego crosses it (an ego driving along the path is
+/// a leader instead, handled by the occupancy lists).
+fn ego_across_path(g: &LaneGraph, path: u32, ego: &Obb, hl: f64, hw: f64) -> bool {
+    let p = &g.paths[path as usize];
+    let Some(first) = p.points.first() else {
+        return false;
+    };
+    // Broad phase: the whole path lies within its length of its start.
+    let reach = p.length + hl + ego.radius();
+    if (first[0] - ego.cx).powi(2) + (first[1] - ego.cy).powi(2) > reach * reach {
+        return false;
+    }
+    let cos45 = std::f64::consts::FRAC_1_SQRT_2;
+    for (i, pt) in p.points.iter().enumerate() {
+        let seg = i.min(p.seg_yaw_deg.len().saturating_sub(1));
+        let Some(&yaw) = p.seg_yaw_deg.get(seg) else {
+            return false;
+        };
+        let body = Obb::new(pt[0], pt[1], yaw, hl, hw);
+        if body.overlaps(ego) {
+            let along = body.c * ego.c + body.s * ego.s;
+            return along < cos45;
+        }
+    }
+    false
 }
 
 fn junction_blocked(

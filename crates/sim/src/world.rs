@@ -27,6 +27,19 @@ pub const EGO_ID: u64 = 1;
 const SCRIPTED_SLOT: u32 = u32::MAX - 1;
 /// Seconds a background car waits behind a standing scenario actor before it is respawned.
 const GIVE_UP_BEHIND_SCENARIO_S: f64 = 20.0;
+/// Seconds a background car stands held by a standing ego (moving would drive into it)
+/// before it is respawned. Such a pair waits for each other for good: the car cannot steer
+/// around the ego, and the ego's agent waits for the car in its way.
+const GIVE_UP_HELD_BY_EGO_S: f64 = 10.0;
+/// The Traffic Manager's stuck-vehicle removal (its ALSM with the `VehicleRemoval`
+/// constants): slower than this a vehicle is idle, m/s.
+const TM_STOPPED_MPS: f64 = 0.8;
+/// Idle this long, not stopped at a red light, a vehicle is stuck, seconds.
+const TM_BLOCKED_S: f64 = 90.0;
+/// Idle this long at a red light, seconds.
+const TM_RED_LIGHT_BLOCKED_S: f64 = 180.0;
+/// Least time between two removals (only the vehicle idle longest goes), seconds.
+const TM_BETWEEN_REMOVALS_S: f64 = 10.0;
 
 /// World parameters.
 #[derive(Clone, Debug, PartialEq)]
@@ -177,6 +190,8 @@ pub struct World {
     conflicts: Conflicts,
     crossing: Vec<CrossingWalker>,
     report: StepReport,
+    /// Time of the last stuck-vehicle removal (the Traffic Manager's clock starts at 0).
+    last_tm_removal_s: f64,
 }
 
 impl World {
@@ -209,6 +224,7 @@ impl World {
             conflicts: Conflicts::default(),
             crossing: Vec::new(),
             report: StepReport::default(),
+            last_tm_removal_s: 0.0,
         };
         w.locate_ego();
         w.spawn_statics();
@@ -534,10 +550,12 @@ impl World {
                     self.cfg.ego.extent[0],
                     self.cfg.ego.extent[1],
                 ),
+                speed_mps: self.ego.speed_mps,
             }),
             walkers: &self.crossing,
             dt,
         };
+        let ego_standing = self.ego.speed_mps.abs() < 0.1;
         let mut dead = Vec::new();
         for (i, v) in self.vehicles.iter_mut().enumerate() {
             // A background car that has stood behind a scenario actor for a while gives up
@@ -551,7 +569,9 @@ impl World {
             } else {
                 v.blocked_by_scenario_s = 0.0;
             }
-            if v.blocked_by_scenario_s > GIVE_UP_BEHIND_SCENARIO_S {
+            if v.blocked_by_scenario_s > GIVE_UP_BEHIND_SCENARIO_S
+                || v.held_by_ego_s > GIVE_UP_HELD_BY_EGO_S
+            {
                 dead.push(i);
                 continue;
             }
@@ -565,6 +585,43 @@ impl World {
             );
             if r == Advance::DeadEnd {
                 dead.push(i);
+                continue;
+            }
+            if v.script.is_none() && ego_standing && v.reason == traffic::Reason::Ego {
+                v.held_by_ego_s += dt;
+            } else {
+                v.held_by_ego_s = 0.0;
+            }
+            if v.speed_mps < TM_STOPPED_MPS {
+                v.idle_s += dt;
+            } else {
+                v.idle_s = 0.0;
+            }
+        }
+        // The Traffic Manager destroys the registered vehicle idle longest once it is stuck,
+        // at most one every 10 s (the Leaderboard's BackgroundActivity then fills the gap).
+        if self.time_s - self.last_tm_removal_s > TM_BETWEEN_REMOVALS_S {
+            let longest = (0..self.vehicles.len())
+                .filter(|i| !dead.contains(i) && self.vehicles[*i].script.is_none())
+                .max_by(|&a, &b| {
+                    // Ties go to the lower index (max_by keeps the last maximum).
+                    self.vehicles[a]
+                        .idle_s
+                        .total_cmp(&self.vehicles[b].idle_s)
+                        .then(b.cmp(&a))
+                });
+            if let Some(i) = longest {
+                let v = &self.vehicles[i];
+                let limit = if v.reason == traffic::Reason::RedLight {
+                    TM_RED_LIGHT_BLOCKED_S
+                } else {
+                    TM_BLOCKED_S
+                };
+                if v.idle_s >= limit {
+                    dead.push(i);
+                    dead.sort_unstable();
+                    self.last_tm_removal_s = self.time_s;
+                }
             }
         }
         for i in dead.into_iter().rev() {
