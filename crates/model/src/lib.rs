@@ -1,7 +1,8 @@
 //! The PRIBOOT network on libtorch (tch 0.24 / torch 2.11): config, EfficientNet-B0 and
 //! -Lite0 backbones that load torchvision / PyPI ImageNet weights, checkpoints
 //! (safetensors + JSON config), ImageNet preprocessing, training (one step, and whole runs
-//! with resume: `run`), waypoint drawing.
+//! with resume: `run`), waypoint drawing, and the driving-time forward (`inference`: BN
+//! folded, no autograd, buffers reused).
 //! This is the only crate in the workspace that links libtorch.
 pub mod adam;
 pub mod backbone;
@@ -10,6 +11,7 @@ pub mod config;
 pub mod cuda;
 pub mod draw;
 pub mod error;
+pub mod inference;
 pub mod measurements;
 pub mod model;
 pub mod net;
@@ -19,9 +21,11 @@ pub mod run;
 pub mod train;
 pub mod weights;
 
+pub use backbone::Layout;
 pub use batch::{BatchSource, HostBatch, VecSource};
 pub use config::{BackboneKind, ModelConfig};
 pub use error::{ModelError, Result};
+pub use inference::{Inference, StepOutput};
 pub use measurements::{Measurements, RoadCommand};
 pub use model::Model;
 pub use net::{parse_device, Prediction, PribootNet};

@@ -2,7 +2,7 @@
 //! measurement MLP (f_vm); trajectory branch → GRU h0; speed branch on f_img; a GRUCell
 //! unrolled `num_waypoints` times on (previous waypoint, target point), accumulating offsets.
 //! Parameter names are the authors' state_dict keys, so their `model.pt` maps one to one.
-use crate::backbone::{linear, Backbone};
+use crate::backbone::{linear, Backbone, FoldedBackbone, Layout};
 use crate::config::ModelConfig;
 use crate::error::{ModelError, Result};
 use tch::nn::{self, Module};
@@ -119,6 +119,31 @@ impl PribootNet {
     pub fn forward_t(&self, image: &Tensor, vm: &Tensor, train: bool) -> Result<Prediction> {
         self.check_inputs(image, vm)?;
         let logits = self.backbone.forward_t(image, train);
+        Ok(self.head_t(&logits, vm, train))
+    }
+
+    /// The eval-mode forward on the BatchNorm-folded copy of the backbone (see
+    /// `inference::Inference`, which makes the copy once): equal to
+    /// `forward_t(image, vm, false)` up to float rounding.
+    pub fn forward_folded(
+        &self,
+        backbone: &FoldedBackbone,
+        image: &Tensor,
+        vm: &Tensor,
+    ) -> Result<Prediction> {
+        self.check_inputs(image, vm)?;
+        let logits = backbone.forward(image);
+        Ok(self.head_t(&logits, vm, false))
+    }
+
+    /// A folded copy of the backbone as it is now (eval mode; later training does not
+    /// reach it).
+    pub fn fold_backbone(&self, layout: Layout) -> FoldedBackbone {
+        self.backbone.fold(layout)
+    }
+
+    /// Everything after the backbone's logits.
+    fn head_t(&self, logits: &Tensor, vm: &Tensor, train: bool) -> Prediction {
         let f_img = logits.apply(&self.img_linear).apply(&self.img_norm).tanh();
         let f_vm = vm.apply(&self.vm1).relu().apply(&self.vm2).relu();
         let speed = f_img
@@ -146,10 +171,10 @@ impl PribootNet {
             x = &x + self.out.forward(&h);
             wps.push(x.shallow_clone());
         }
-        Ok(Prediction {
+        Prediction {
             waypoints: Tensor::stack(&wps, 1),
             speed,
-        })
+        }
     }
 
     fn check_inputs(&self, image: &Tensor, vm: &Tensor) -> Result<()> {

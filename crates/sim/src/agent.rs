@@ -40,8 +40,24 @@ pub struct Observation<'a> {
     /// Game time, seconds.
     pub time_s: f64,
     /// The BEV image, when the agent asked for it (1000×800, or 224×224 with
-    /// `wants_network_bev`).
+    /// `wants_network_bev`); none with [`BevView::NetworkMasks`].
     pub bev: Option<&'a RgbImage>,
+    /// With [`BevView::NetworkMasks`]: the 14 BEV layer masks at the network's size, CHW f32
+    /// 14×224×224, each pixel the layer's area coverage in [0, 1] (what the dataset's mask
+    /// samples hold; `priboot_bev::BevRenderer::render_mask_tensor`).
+    pub masks: Option<&'a [f32]>,
+}
+
+/// Which BEV the runner draws for an agent that `wants_bev`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BevView {
+    /// The full 1000×800 RGB frame (`Observation::bev`).
+    Full,
+    /// The 224×224 RGB network view, drawn directly (`Observation::bev`).
+    NetworkRgb,
+    /// The 14-channel mask tensor at 224×224 (`Observation::masks`): the input of networks
+    /// trained on masks (the "w/ masks" ablation).
+    NetworkMasks,
 }
 
 /// A driving agent. One instance drives one route at a time; `setup` starts a route.
@@ -58,6 +74,14 @@ pub trait Agent: Send {
     /// frame.
     fn wants_network_bev(&self) -> bool {
         false
+    }
+    /// With `wants_bev`: the view to draw. By default the one `wants_network_bev` picks.
+    fn bev_view(&self) -> BevView {
+        if self.wants_network_bev() {
+            BevView::NetworkRgb
+        } else {
+            BevView::Full
+        }
     }
     fn run_step(&mut self, obs: &Observation<'_>) -> Control;
 }

@@ -24,7 +24,7 @@ pub mod traffic;
 pub mod walkers;
 pub mod world;
 
-pub use agent::{Agent, AgentFactory, Observation, RouteFollower};
+pub use agent::{Agent, AgentFactory, BevView, Observation, RouteFollower};
 pub use ego::{Control, EgoState, VehicleParams};
 pub use eval::{evaluate, parse_subset, EvalError, EvalOptions, EvalOutput, LogWritten, RouteDone};
 pub use lanes::{LaneGraph, LanePath, LanePosition};

@@ -1,7 +1,7 @@
 //! One Leaderboard 2.0 route in the world: spawn the ego at the route start, tick agent →
 //! world → criteria at 20 Hz until the referee ends the route, and write its record.
 
-use crate::agent::{Agent, Observation, RouteFollower};
+use crate::agent::{Agent, BevView, Observation, RouteFollower};
 use crate::ego::Control;
 use crate::scenario::{ScenarioManager, ScenarioOutcome, SkippedScenario};
 use crate::world::{MapContext, World, WorldConfig, DT_S};
@@ -161,6 +161,7 @@ pub fn run_route_with(
     let mut bev = (agent.wants_bev() || cfg.gif_every > 0)
         .then(|| BevRenderer::new(&ctx.map, BevConfig::new(Preset::Faithful)));
     let mut bev_img: Option<RgbImage> = None;
+    let mut masks: Option<Vec<f32>> = None;
     let mut follower = RouteFollower::default();
     let mut snap = world.snapshot();
     let mut run = Progress::default();
@@ -194,7 +195,8 @@ pub fn run_route_with(
             let gif_tick = cfg.gif_every > 0 && run.ticks % cfg.gif_every == 0;
             // The network-resolution view is drawn directly (as the dataset draws its
             // samples); the full frame only when the agent or the replay wants it.
-            let network = agent.wants_network_bev();
+            let view = agent.bev_view();
+            let network = view != BevView::Full;
             if gif_tick || (agent.wants_bev() && !network) {
                 let img = b.render_rgb(&snap);
                 if gif_tick {
@@ -204,8 +206,11 @@ pub fn run_route_with(
                     bev_img = Some(img);
                 }
             }
-            if agent.wants_bev() && network {
+            if agent.wants_bev() && view == BevView::NetworkRgb {
                 bev_img = Some(b.render_network_rgb(&snap));
+            }
+            if agent.wants_bev() && view == BevView::NetworkMasks {
+                masks = Some(b.render_mask_tensor(&snap));
             }
         }
         let speed_limit_kmh = ego_speed_limit_kmh(&world);
@@ -226,6 +231,11 @@ pub fn run_route_with(
                 time_s: world.time_s(),
                 bev: if agent.wants_bev() {
                     bev_img.as_ref()
+                } else {
+                    None
+                },
+                masks: if agent.wants_bev() {
+                    masks.as_deref()
                 } else {
                     None
                 },

@@ -103,6 +103,7 @@ impl Drive {
                 speed_mps: self.follower.speed_mps,
                 time_s: self.world.time_s(),
                 bev: None,
+                masks: None,
             };
             agent.run_step(&obs)
         };

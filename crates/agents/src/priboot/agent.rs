@@ -5,10 +5,12 @@ use super::debug::{Rule, StepDebug};
 use super::hazard::{decide, hazard_distances, SafetyConfig};
 use super::light::{light_zone, LightColor, LightZone};
 use super::measurements::measurement_vector;
-use super::policy::{PolicyError, PolicyOutput, WaypointPolicy, NUM_WAYPOINTS};
+use super::policy::{
+    BevInput, PolicyError, PolicyInput, PolicyOutput, WaypointPolicy, NUM_WAYPOINTS,
+};
 use priboot_bev::RgbImage;
 use priboot_routes::RoutePoint;
-use priboot_sim::{Agent, Control, Observation};
+use priboot_sim::{Agent, BevView, Control, Observation};
 use priboot_snapshot::WorldSnapshot;
 use std::time::Instant;
 
@@ -48,6 +50,8 @@ pub struct StepInputs<'a> {
     pub speed_mps: f64,
     pub measurements: [f32; 11],
     pub bev: Option<&'a RgbImage>,
+    /// The 14×224×224 mask tensor (for policies reading [`PolicyInput::Masks`]).
+    pub masks: Option<&'a [f32]>,
     pub snapshot: &'a WorldSnapshot,
     pub light: Option<LightZone>,
 }
@@ -120,10 +124,20 @@ impl<P: WaypointPolicy> PribootAgent<P> {
     }
 
     fn predict(&mut self, input: &StepInputs<'_>) -> Result<PolicyOutput, PolicyError> {
-        let bev = input
-            .bev
-            .ok_or_else(|| PolicyError("the observation carries no BEV".into()))?;
-        let out = self.policy.predict(bev, &input.measurements)?;
+        let bev = BevInput {
+            rgb: input.bev,
+            masks: input.masks,
+        };
+        match self.policy.input() {
+            PolicyInput::Rgb if bev.rgb.is_none() => {
+                return Err(PolicyError("the observation carries no BEV".into()))
+            }
+            PolicyInput::Masks if bev.masks.is_none() => {
+                return Err(PolicyError("the observation carries no BEV masks".into()))
+            }
+            _ => {}
+        }
+        let out = self.policy.predict(&bev, &input.measurements)?;
         if out.waypoints.iter().flatten().any(|v| !v.is_finite()) {
             return Err(PolicyError(format!(
                 "non-finite waypoints {:?}",
@@ -293,11 +307,20 @@ impl<P: WaypointPolicy> Agent for PribootAgent<P> {
         true
     }
 
+    /// The RGB view, or the masks when the policy was trained on them.
+    fn bev_view(&self) -> BevView {
+        match self.policy.input() {
+            PolicyInput::Rgb => BevView::NetworkRgb,
+            PolicyInput::Masks => BevView::NetworkMasks,
+        }
+    }
+
     fn run_step(&mut self, obs: &Observation<'_>) -> Control {
         let input = StepInputs {
             speed_mps: obs.speed_mps,
             measurements: measurement_vector(obs),
             bev: obs.bev,
+            masks: obs.masks,
             snapshot: obs.snapshot,
             light: light_zone(obs.world),
         };
@@ -355,6 +378,7 @@ mod tests {
                 speed_mps,
                 measurements: [0.0; 11],
                 bev: Some(&self.bev),
+                masks: None,
                 snapshot: &self.snap,
                 light,
             };

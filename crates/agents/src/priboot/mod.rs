@@ -27,4 +27,7 @@ pub use hazard::{HazardClass, HazardDistances, SafetyConfig, SafetyDecision};
 pub use light::{LightColor, LightZone};
 pub use measurements::{measurement_vector, measurement_vector_from};
 pub use pid::{PidGains, WindowPid};
-pub use policy::{ConstantPolicy, PolicyError, PolicyOutput, TargetPointPolicy, WaypointPolicy};
+pub use policy::{
+    BevInput, ConstantPolicy, PolicyError, PolicyInput, PolicyOutput, TargetPointPolicy,
+    WaypointPolicy,
+};

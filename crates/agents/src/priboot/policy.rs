@@ -21,14 +21,36 @@ pub struct PolicyOutput {
 #[error("policy: {0}")]
 pub struct PolicyError(pub String);
 
-/// The network: `bev` is the RGB BEV the runner renders for the agent (the 224×224 network
-/// view, since [`super::PribootAgent`] asks for it; a policy may also accept the 1000×800
-/// frame, ego at row 700, col 400); `measurements` the 11-value vector of
-/// [`super::measurement_vector`].
+/// Which BEV input a policy reads; the agent asks the runner for that view.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PolicyInput {
+    /// The RGB BEV (the 224×224 network view).
+    #[default]
+    Rgb,
+    /// The 14 layer masks at 224×224 (networks trained on masks: the "w/ masks" ablation).
+    Masks,
+}
+
+/// The BEV a policy is given: what the observation carried.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BevInput<'a> {
+    /// The RGB BEV: the 224×224 network view (a policy may also accept the 1000×800 frame,
+    /// ego at row 700, col 400).
+    pub rgb: Option<&'a RgbImage>,
+    /// The mask tensor, CHW f32 14×224×224, coverage in [0, 1] (`sim::Observation::masks`).
+    pub masks: Option<&'a [f32]>,
+}
+
+/// The network: `bev` the view the runner rendered for the agent (see [`PolicyInput`]);
+/// `measurements` the 11-value vector of [`super::measurement_vector`].
 pub trait WaypointPolicy: Send {
+    /// The BEV input this policy reads.
+    fn input(&self) -> PolicyInput {
+        PolicyInput::Rgb
+    }
     fn predict(
         &mut self,
-        bev: &RgbImage,
+        bev: &BevInput<'_>,
         measurements: &[f32; 11],
     ) -> Result<PolicyOutput, PolicyError>;
 }
@@ -53,7 +75,11 @@ impl ConstantPolicy {
 }
 
 impl WaypointPolicy for ConstantPolicy {
-    fn predict(&mut self, _bev: &RgbImage, _m: &[f32; 11]) -> Result<PolicyOutput, PolicyError> {
+    fn predict(
+        &mut self,
+        _bev: &BevInput<'_>,
+        _m: &[f32; 11],
+    ) -> Result<PolicyOutput, PolicyError> {
         Ok(self.0)
     }
 }
@@ -67,7 +93,7 @@ pub struct TargetPointPolicy {
 }
 
 impl WaypointPolicy for TargetPointPolicy {
-    fn predict(&mut self, _bev: &RgbImage, m: &[f32; 11]) -> Result<PolicyOutput, PolicyError> {
+    fn predict(&mut self, _bev: &BevInput<'_>, m: &[f32; 11]) -> Result<PolicyOutput, PolicyError> {
         let (x, y) = (m[3], m[4]);
         let n = x.hypot(y);
         let (ux, uy) = if n > 1e-3 { (x / n, y / n) } else { (1.0, 0.0) };

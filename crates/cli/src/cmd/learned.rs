@@ -9,24 +9,37 @@
 //! `PribootAgent::new(TorchPolicy::load(checkpoint, device)?)`.
 use anyhow::{bail, Context};
 use priboot_agents::priboot::policy::NUM_WAYPOINTS;
-use priboot_agents::priboot::{PolicyError, PolicyOutput, WaypointPolicy};
+use priboot_agents::priboot::{BevInput, PolicyError, PolicyInput, PolicyOutput, WaypointPolicy};
 use priboot_bev::{
-    area_resize, normalize_crop, RgbImage, IMAGENET_MEAN, IMAGENET_STD, NET, RESIZED,
+    area_resize, normalize_crop, IMAGENET_MEAN, IMAGENET_STD, LAYER_COUNT, NET, RESIZED,
 };
-use priboot_model::tch::{Device, Tensor};
-use priboot_model::Model;
+use priboot_model::tch::Device;
+use priboot_model::{Inference, Layout, Model};
 use std::path::Path;
 
-/// A checkpoint driving: BEV RGB → network input (the original's area resize to 256,
-/// centre crop 224, ImageNet normalisation) → waypoints.
+/// A checkpoint driving. RGB checkpoints: BEV RGB → network input (the original's area
+/// resize to 256, centre crop 224, ImageNet normalisation); 14-channel checkpoints: the
+/// 14×224×224 mask tensor as it comes (coverage in [0, 1], as the dataset trains on).
+/// The forward runs on [`Inference`]: BatchNorm folded, no autograd, channels-last, the
+/// input written straight into its reused tensor.
 pub struct TorchPolicy {
-    model: Model,
-    input: Vec<f32>,
+    inference: Inference,
+    input: PolicyInput,
 }
 
 impl TorchPolicy {
     /// Opens a checkpoint (directory or its `.safetensors`) on `device`.
     pub fn load(checkpoint: &Path, device: Device) -> anyhow::Result<TorchPolicy> {
+        Self::load_with(checkpoint, device, Layout::ChannelsLast)
+    }
+
+    /// As [`Self::load`], with the activation layout of the forward pass chosen (the
+    /// agent-step benchmark compares them).
+    pub fn load_with(
+        checkpoint: &Path,
+        device: Device,
+        layout: Layout,
+    ) -> anyhow::Result<TorchPolicy> {
         let model = Model::load(checkpoint, device)
             .with_context(|| format!("loading {}", checkpoint.display()))?;
         let c = model.config();
@@ -38,35 +51,63 @@ impl TorchPolicy {
                 c.measurements
             );
         }
-        if c.in_channels != 3 || c.crop_size != NET as i64 {
+        let input = match c.in_channels {
+            3 => PolicyInput::Rgb,
+            n if n == LAYER_COUNT as i64 => PolicyInput::Masks,
+            n => bail!(
+                "{}: the agent feeds RGB (3 channels) or the {LAYER_COUNT} BEV masks; this checkpoint takes {n} channels",
+                checkpoint.display()
+            ),
+        };
+        if c.crop_size != NET as i64 {
             bail!(
-                "{}: the agent feeds {NET}×{NET} RGB; this checkpoint takes {} channels at {} px",
+                "{}: the agent feeds {NET}×{NET} views; this checkpoint takes {} px",
                 checkpoint.display(),
-                c.in_channels,
                 c.crop_size
             );
         }
         Ok(TorchPolicy {
-            model,
-            input: vec![0.0; 3 * NET * NET],
+            inference: Inference::new(model, layout),
+            input,
         })
     }
 
-    /// Fills `self.input` from a 1000×800 BEV, a 256×256 resize, or a 224×224 network view.
-    fn prepare(&mut self, bev: &RgbImage) -> Result<(), PolicyError> {
-        match (bev.width, bev.height) {
+    /// Writes the network input for `bev` into the inference buffer: RGB from a 1000×800
+    /// BEV, a 256×256 resize or the 224×224 network view; or the masks as given.
+    fn prepare(&mut self, bev: &BevInput<'_>) -> Result<(), PolicyError> {
+        let out = self.inference.image_input();
+        if self.input == PolicyInput::Masks {
+            let m = bev.masks.ok_or_else(|| {
+                PolicyError("this checkpoint reads the BEV masks; none given".into())
+            })?;
+            if m.len() != out.len() {
+                return Err(PolicyError(format!(
+                    "BEV masks hold {} values; expected {LAYER_COUNT}×{NET}×{NET}",
+                    m.len()
+                )));
+            }
+            out.copy_from_slice(m);
+            return Ok(());
+        }
+        let rgb = bev
+            .rgb
+            .ok_or_else(|| PolicyError("this checkpoint reads the RGB BEV; none given".into()))?;
+        match (rgb.width, rgb.height) {
             (NET, NET) => {
                 let n = NET * NET;
-                for (i, px) in bev.data.chunks_exact(3).enumerate() {
-                    for ch in 0..3 {
-                        self.input[ch * n + i] =
-                            (px[ch] as f32 / 255.0 - IMAGENET_MEAN[ch]) / IMAGENET_STD[ch];
-                    }
+                let scale: [f32; 3] = std::array::from_fn(|c| 1.0 / (255.0 * IMAGENET_STD[c]));
+                let offset: [f32; 3] = std::array::from_fn(|c| -IMAGENET_MEAN[c] / IMAGENET_STD[c]);
+                let (r, rest) = out.split_at_mut(n);
+                let (g, b) = rest.split_at_mut(n);
+                for (i, px) in rgb.data.chunks_exact(3).enumerate() {
+                    r[i] = px[0] as f32 * scale[0] + offset[0];
+                    g[i] = px[1] as f32 * scale[1] + offset[1];
+                    b[i] = px[2] as f32 * scale[2] + offset[2];
                 }
             }
-            (RESIZED, RESIZED) => normalize_crop(bev, &mut self.input),
+            (RESIZED, RESIZED) => normalize_crop(rgb, out),
             (w, h) if w >= RESIZED && h >= RESIZED => {
-                normalize_crop(&area_resize(bev, RESIZED, RESIZED), &mut self.input)
+                normalize_crop(&area_resize(rgb, RESIZED, RESIZED), out)
             }
             (w, h) => {
                 return Err(PolicyError(format!(
@@ -79,50 +120,65 @@ impl TorchPolicy {
 }
 
 impl WaypointPolicy for TorchPolicy {
+    fn input(&self) -> PolicyInput {
+        self.input
+    }
+
     fn predict(
         &mut self,
-        bev: &RgbImage,
+        bev: &BevInput<'_>,
         measurements: &[f32; 11],
     ) -> Result<PolicyOutput, PolicyError> {
         self.prepare(bev)?;
-        let device = self.model.device();
-        let image = Tensor::from_slice(&self.input)
-            .view([1, 3, NET as i64, NET as i64])
-            .to_device(device);
-        let vm = Tensor::from_slice(measurements)
-            .view([1, 11])
-            .to_device(device);
-        let p = self
-            .model
-            .predict(&image, &vm)
+        self.inference
+            .measurements_input()
+            .copy_from_slice(measurements);
+        let out = self
+            .inference
+            .run()
             .map_err(|e| PolicyError(e.to_string()))?;
-        let wp: Vec<f32> = Vec::<f32>::try_from(p.waypoints.to_device(Device::Cpu).flatten(0, -1))
-            .map_err(|e| PolicyError(e.to_string()))?;
-        let speed = p.speed.to_device(Device::Cpu).double_value(&[0, 0]) as f32;
         let mut waypoints = [[0f32; 2]; NUM_WAYPOINTS];
-        for (i, w) in waypoints.iter_mut().enumerate() {
-            *w = [wp[2 * i], wp[2 * i + 1]];
+        for (w, p) in waypoints.iter_mut().zip(&out.waypoints) {
+            *w = *p;
         }
-        Ok(PolicyOutput { waypoints, speed })
+        Ok(PolicyOutput {
+            waypoints,
+            speed: out.speed,
+        })
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use priboot_agents::priboot::{PribootAgent, StepInputs};
+    use priboot_agents::priboot::{PribootAgent, Rule, StepInputs};
+    use priboot_bev::RgbImage;
     use priboot_model::{BackboneKind, ModelConfig};
+    use priboot_routes::{read_route_file, RoutePlanner};
+    use priboot_sim::{run_route, Agent, BevView, MapContext, RunConfig, WorldConfig};
     use priboot_snapshot::{ActorClass, ActorState, Pose, Vec3, WorldSnapshot};
+    use std::sync::Arc;
+
+    const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data");
+
+    /// An untrained checkpoint of `cfg` in a fresh temp dir.
+    fn checkpoint(name: &str, cfg: &ModelConfig) -> std::path::PathBuf {
+        let dir =
+            std::env::temp_dir().join(format!("priboot-learned-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        priboot_model::tch::manual_seed(0);
+        Model::new(cfg, Device::Cpu).unwrap().save(&dir).unwrap();
+        dir
+    }
 
     #[test]
     fn a_checkpoint_drives_the_agent() {
         priboot_model::set_threads(2);
-        let dir = std::env::temp_dir().join(format!("priboot-learned-{}", std::process::id()));
         let cfg = ModelConfig::with_backbone(BackboneKind::EfficientnetLite0);
-        priboot_model::tch::manual_seed(0);
-        Model::new(&cfg, Device::Cpu).unwrap().save(&dir).unwrap();
+        let dir = checkpoint("rgb", &cfg);
         let policy = TorchPolicy::load(&dir, Device::Cpu).unwrap();
         let mut agent = PribootAgent::new(policy);
+        assert_eq!(agent.bev_view(), BevView::NetworkRgb);
         let bev = RgbImage::new(800, 1000);
         let snap = WorldSnapshot {
             frame: 0,
@@ -144,6 +200,7 @@ mod tests {
             speed_mps: 0.0,
             measurements: [0.0; 11],
             bev: Some(&bev),
+            masks: None,
             snapshot: &snap,
             light: None,
         };
@@ -151,9 +208,78 @@ mod tests {
         assert!(agent.policy_error().is_none(), "{:?}", agent.policy_error());
         let d = agent.last_debug().unwrap();
         assert!(d.network_waypoints.iter().flatten().all(|v| v.is_finite()));
-        // A BEV of another size is refused, not silently resized.
+        // The reused buffers give the same answer for the same input (CHW order kept).
+        let first = d.network_waypoints;
+        agent.step_with(&input);
+        assert_eq!(agent.last_debug().unwrap().network_waypoints, first);
+        // A BEV of another size is refused, not silently resized; an RGB checkpoint given
+        // only masks is refused too.
         let mut p = TorchPolicy::load(&dir, Device::Cpu).unwrap();
-        assert!(p.prepare(&RgbImage::new(100, 100)).is_err());
+        let small = RgbImage::new(100, 100);
+        let rgb = |img| BevInput {
+            rgb: Some(img),
+            masks: None,
+        };
+        assert!(p.prepare(&rgb(&small)).is_err());
+        let masks = vec![0f32; LAYER_COUNT * NET * NET];
+        let only_masks = BevInput {
+            rgb: None,
+            masks: Some(&masks),
+        };
+        assert!(p.prepare(&only_masks).is_err());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// The "w/ masks" ablation: an untrained 14-channel checkpoint asks for the mask view,
+    /// gets the masks through the observation and drives a few seconds in closed loop.
+    #[test]
+    fn a_masks_checkpoint_drives_in_closed_loop() {
+        priboot_model::set_threads(2);
+        let cfg = ModelConfig {
+            in_channels: LAYER_COUNT as i64,
+            ..ModelConfig::with_backbone(BackboneKind::EfficientnetLite0)
+        };
+        let dir = checkpoint("masks", &cfg);
+        let policy = TorchPolicy::load(&dir, Device::Cpu).unwrap();
+        assert_eq!(policy.input(), PolicyInput::Masks);
+        let mut agent = PribootAgent::new(policy);
+        assert!(agent.wants_bev());
+        assert_eq!(agent.bev_view(), BevView::NetworkMasks);
+
+        let file = read_route_file(Path::new(&format!("{DATA}/routes/bench2drive220.xml")))
+            .expect("route file");
+        let route = file
+            .routes
+            .iter()
+            .find(|r| r.town == "Town01")
+            .expect("a Town01 route");
+        let map = priboot_map::Map::from_file(format!("{DATA}/maps/Town01.xodr")).expect("map");
+        let ctx = Arc::new(MapContext::new(Arc::new(map)));
+        let dense = RoutePlanner::new(&*ctx.map)
+            .plan(&route.keypoints)
+            .expect("plan");
+        let cfg = RunConfig {
+            world: WorldConfig {
+                vehicles: 0,
+                walkers: 0,
+                props: 0,
+                ..WorldConfig::default()
+            },
+            // 3 s at 20 Hz (debug build: the masks are drawn every tick).
+            max_ticks: 60,
+            ..RunConfig::default()
+        };
+        let run =
+            run_route(&ctx, &dense, "RouteScenario_0_rep0", 0, &mut agent, &cfg).expect("run");
+        assert_eq!(run.ticks, 60);
+        // Every tick reached the network: no "no masks" policy error, finite waypoints.
+        assert!(agent.policy_error().is_none(), "{:?}", agent.policy_error());
+        let log = agent.debug_log();
+        assert_eq!(log.len(), 60);
+        assert!(log.iter().all(|r| r.rule != Rule::PolicyError));
+        assert!(log
+            .iter()
+            .all(|r| r.network_waypoints.iter().flatten().all(|v| v.is_finite())));
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

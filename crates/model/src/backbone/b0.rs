@@ -1,6 +1,9 @@
 //! torchvision's `efficientnet_b0`, parameter for parameter (`features.*`, `classifier.1`),
 //! so a torchvision state dict loads without renaming.
-use super::layers::{global_pool, stochastic_depth, Act, BnParams, ConvBn, ConvSpec, Padding};
+use super::folded::{FoldedBackbone, FoldedBlock, FoldedSe};
+use super::layers::{
+    global_pool, stochastic_depth, Act, BnParams, ConvBn, ConvSpec, Layout, Padding,
+};
 use super::{run_part, Frozen};
 use tch::nn;
 use tch::Tensor;
@@ -129,6 +132,16 @@ impl MbConv {
         }
     }
 
+    fn fold(&self, layout: Layout) -> FoldedBlock {
+        FoldedBlock {
+            expand: self.expand.as_ref().map(|e| e.fold(layout)),
+            depthwise: self.depthwise.fold(layout),
+            se: Some(FoldedSe::new(&self.se.fc1, &self.se.fc2)),
+            project: self.project.fold(layout),
+            residual: self.residual,
+        }
+    }
+
     fn forward_t(&self, x: &Tensor, train: bool) -> Tensor {
         let h = match &self.expand {
             Some(e) => e.forward_t(x, train),
@@ -222,6 +235,19 @@ impl EfficientNetB0 {
             classifier,
             dropout,
             frozen: Frozen::default(),
+        }
+    }
+
+    /// The eval-mode network with BN folded into the convolutions (inference only).
+    pub fn fold(&self, layout: Layout) -> FoldedBackbone {
+        let (fc_w, fc_b) = FoldedBackbone::classifier(&self.classifier);
+        FoldedBackbone {
+            stem: self.stem.fold(layout),
+            blocks: self.blocks.iter().map(|b| b.fold(layout)).collect(),
+            head: self.head.fold(layout),
+            fc_w,
+            fc_b,
+            layout,
         }
     }
 

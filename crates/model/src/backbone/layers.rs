@@ -45,7 +45,9 @@ pub struct ConvBn {
     act: Act,
     kernel: i64,
     stride: i64,
+    groups: i64,
     padding: Padding,
+    eps: f64,
 }
 
 pub struct ConvSpec {
@@ -84,8 +86,9 @@ impl ConvBn {
             ..Default::default()
         };
         let conv = nn::conv2d(conv_path, s.cin, s.cout, s.kernel, cfg);
+        let eps = bn.eps;
         let bn_cfg = nn::BatchNormConfig {
-            eps: bn.eps,
+            eps,
             momentum: bn.momentum,
             ..Default::default()
         };
@@ -96,8 +99,48 @@ impl ConvBn {
             act: s.act,
             kernel: s.kernel,
             stride: s.stride,
+            groups: s.groups,
             padding,
+            eps,
         }
+    }
+
+    /// The eval-mode layer as one biased convolution: BN's affine map on running statistics,
+    /// `y = (x - mean) * gamma / sqrt(var + eps) + beta`, folded into the conv's weights
+    /// (scaled per output channel) and a bias. A detached copy: later changes to the
+    /// variables (training) do not reach it.
+    pub fn fold(&self, layout: Layout) -> FoldedConv {
+        tch::no_grad(|| {
+            let bn = &self.bn;
+            let scale = match &bn.ws {
+                Some(g) => g / (&bn.running_var + self.eps).sqrt(),
+                None => (&bn.running_var + self.eps).sqrt().reciprocal(),
+            };
+            let mut bias = -&bn.running_mean * &scale;
+            if let Some(b) = &bn.bs {
+                bias += b;
+            }
+            let weight = &self.conv.ws * scale.view([-1, 1, 1, 1]);
+            // TF "same" padding with stride 1 and an odd kernel is (k-1)/2 on every side,
+            // so only strided TF layers need the explicit pad.
+            let (padding, pre_pad) = match self.padding {
+                Padding::Symmetric => ((self.kernel - 1) / 2, false),
+                Padding::TfSame if self.stride == 1 && self.kernel % 2 == 1 => {
+                    ((self.kernel - 1) / 2, false)
+                }
+                Padding::TfSame => (0, true),
+            };
+            FoldedConv {
+                weight: layout.apply(&weight).detach(),
+                bias: bias.detach(),
+                kernel: self.kernel,
+                stride: self.stride,
+                padding,
+                pre_pad,
+                groups: self.groups,
+                act: self.act,
+            }
+        })
     }
 
     pub fn forward_t(&self, x: &Tensor, train: bool) -> Tensor {
@@ -106,6 +149,70 @@ impl ConvBn {
             Padding::TfSame => tf_same_pad(x, self.kernel, self.stride).apply(&self.conv),
         };
         self.act.apply(y.apply_t(&self.bn, train))
+    }
+}
+
+/// Memory layout of the inference path's activations and weights.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Layout {
+    /// NCHW contiguous (PyTorch's default).
+    #[default]
+    Contiguous,
+    /// NHWC strides on NCHW-shaped tensors: PyTorch's `channels_last`, which libtorch's CPU
+    /// convolutions (oneDNN) run natively, and which propagates through the elementwise ops.
+    ChannelsLast,
+}
+
+impl Layout {
+    /// `x` ([N, C, H, W]) laid out this way (a copy only when the strides differ).
+    pub fn apply(self, x: &Tensor) -> Tensor {
+        match self {
+            Layout::Contiguous => x.contiguous(),
+            Layout::ChannelsLast => x
+                .permute([0, 2, 3, 1])
+                .contiguous()
+                .permute([0, 3, 1, 2]),
+        }
+    }
+}
+
+/// A conv + eval-mode BN + activation folded into one biased convolution (see
+/// [`ConvBn::fold`]); inference only.
+#[derive(Debug)]
+pub struct FoldedConv {
+    weight: Tensor,
+    bias: Tensor,
+    kernel: i64,
+    stride: i64,
+    padding: i64,
+    /// TF "same" padding computed from the input size (strided Lite0 layers).
+    pre_pad: bool,
+    groups: i64,
+    act: Act,
+}
+
+impl FoldedConv {
+    pub fn forward(&self, x: &Tensor) -> Tensor {
+        let y = if self.pre_pad {
+            tf_same_pad(x, self.kernel, self.stride).conv2d(
+                &self.weight,
+                Some(&self.bias),
+                [self.stride; 2],
+                [0; 2],
+                [1; 2],
+                self.groups,
+            )
+        } else {
+            x.conv2d(
+                &self.weight,
+                Some(&self.bias),
+                [self.stride; 2],
+                [self.padding; 2],
+                [1; 2],
+                self.groups,
+            )
+        };
+        self.act.apply(y)
     }
 }
 

@@ -1,10 +1,12 @@
 //! Image backbones. Each ends in ImageNet-style logits, which is what PRIBOOT feeds on.
 mod b0;
+mod folded;
 mod layers;
 mod lite0;
 
 pub use b0::EfficientNetB0;
-pub use layers::linear;
+pub use folded::FoldedBackbone;
+pub use layers::{linear, Layout};
 pub use lite0::EfficientNetLite0;
 
 use crate::config::{BackboneKind, ModelConfig};
@@ -133,5 +135,16 @@ mod freeze_tests {
             frozen_var_prefixes(&lite),
             ["_conv_stem.", "_bn0.", "_blocks.0."]
         );
+    }
+}
+
+impl Backbone {
+    /// The eval-mode backbone with BatchNorm folded into the convolutions: a detached
+    /// copy for inference (see `backbone::FoldedBackbone`).
+    pub fn fold(&self, layout: Layout) -> FoldedBackbone {
+        match self {
+            Backbone::B0(m) => m.fold(layout),
+            Backbone::Lite0(m) => m.fold(layout),
+        }
     }
 }

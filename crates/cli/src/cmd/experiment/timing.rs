@@ -141,6 +141,7 @@ pub fn measure(
             // need the dataset's conversion.
             measurements: [0.0; 11],
             bev: Some(&img),
+            masks: None,
             snapshot: &f.snapshot,
             light: None,
         };
