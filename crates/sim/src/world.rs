@@ -192,6 +192,8 @@ pub struct World {
     report: StepReport,
     /// Time of the last stuck-vehicle removal (the Traffic Manager's clock starts at 0).
     last_tm_removal_s: f64,
+    /// Per vehicle, this step: a scenario's own vehicle standing (reused buffer).
+    standing_scenario: Vec<bool>,
 }
 
 impl World {
@@ -225,6 +227,7 @@ impl World {
             crossing: Vec::new(),
             report: StepReport::default(),
             last_tm_removal_s: 0.0,
+            standing_scenario: Vec::new(),
         };
         w.locate_ego();
         w.spawn_statics();
@@ -556,15 +559,29 @@ impl World {
             dt,
         };
         let ego_standing = self.ego.speed_mps.abs() < 0.1;
+        // Vehicles a scenario spawned (not background ones it took over) that stand: the
+        // bicycles of HazardAtSideLane at the end of their ride, a held flow car.
+        self.standing_scenario.clear();
+        self.standing_scenario.extend(
+            self.vehicles
+                .iter()
+                .map(|v| v.speed_mps < 0.1 && v.script.as_ref().is_some_and(|s| !s.taken_over)),
+        );
         let mut dead = Vec::new();
         for (i, v) in self.vehicles.iter_mut().enumerate() {
             // A background car that has stood behind a scenario actor for a while gives up
             // and is respawned elsewhere (CARLA's traffic changes lanes around it; ours
             // cannot, and the queue would grow back into the junctions behind it).
-            if v.script.is_none()
-                && v.speed_mps < 0.1
-                && v.reason == traffic::Reason::Leader(SCRIPTED_SLOT)
-            {
+            let behind_scenario = match v.reason {
+                traffic::Reason::Leader(SCRIPTED_SLOT) => true,
+                traffic::Reason::Leader(j) => self
+                    .standing_scenario
+                    .get(j as usize)
+                    .copied()
+                    .unwrap_or(false),
+                _ => false,
+            };
+            if v.script.is_none() && v.speed_mps < 0.1 && behind_scenario {
                 v.blocked_by_scenario_s += dt;
             } else {
                 v.blocked_by_scenario_s = 0.0;

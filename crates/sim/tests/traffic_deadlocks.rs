@@ -44,14 +44,19 @@ fn background_car(w: &mut World, path: u32, d: f64) -> u64 {
     id
 }
 
-/// A car that a scenario holds at a standstill (a queue head that never moves).
-fn held_car(w: &mut World, path: u32, d: f64) -> u64 {
-    let script = VehicleScript {
+fn hold() -> VehicleScript {
+    VehicleScript {
         hold: true,
         ..VehicleScript::new(0)
-    };
-    w.spawn_scenario_vehicle("vehicle.tesla.model3", path, d, 0.0, Vec::new(), script)
-        .expect("spawn")
+    }
+}
+
+/// A background car that a scenario took over and holds at a standstill (as HardBreakRoute
+/// does): a queue head that never moves and is no scenario obstacle.
+fn held_car(w: &mut World, path: u32, d: f64) -> u64 {
+    let id = background_car(w, path, d);
+    assert!(w.script_vehicle(id, hold()));
+    id
 }
 
 fn ego_spawn(ctx: &MapContext, path: u32, d: f64, yaw_offset_deg: f64) -> priboot_map::Transform {
@@ -104,8 +109,9 @@ fn a_car_held_by_a_standing_ego_across_its_lane_gives_up_and_respawns() {
 
 #[test]
 fn the_traffic_manager_removes_the_longest_idle_car_after_90_s_one_every_10_s() {
-    // Two queues on two lanes, each stuck behind a car a scenario holds (not a scenario
-    // prop, so the give-up-behind-a-scenario-actor rule does not apply). CARLA's Traffic
+    // Two queues on two lanes, each stuck behind a background car a scenario took over and
+    // holds (no scenario obstacle, so the give-up-behind-a-scenario-actor rule does not
+    // apply). CARLA's Traffic
     // Manager destroys a vehicle idle for 90 s, the longest idle first, at most one every
     // 10 s. Before the fix both stood for good.
     let ctx = common::town("Town01");
@@ -251,4 +257,42 @@ fn a_car_waits_at_the_junction_entry_while_the_ego_drives_across_its_connector()
     assert_eq!(v.reason, Reason::Yield);
     assert!(v.speed_mps < 0.1 && v.d > len - 8.0, "stopped at the line");
     assert_eq!(collisions, 0);
+}
+
+#[test]
+fn a_car_behind_a_standing_scenario_vehicle_gives_up_after_20_s() {
+    // Collected route 3: background cars (and the ego behind them) queued for good behind a
+    // HazardAtSideLane bicycle that had stopped at the end of its ride. The give-up rule for
+    // scenario props did not cover a scenario's own vehicles.
+    let ctx = common::town("Town01");
+    let lane = long_lanes(&ctx, 1)[0];
+    let cfg = WorldConfig {
+        radius_m: None,
+        ..common::seeded_empty_world(7)
+    };
+    let mut w = World::new(ctx.clone(), cfg, ego_spawn(&ctx, lane, 5.0, 0.0));
+    w.set_ego_pose(1e5, 1e5, 0.0, 0.0);
+    let bike = w
+        .spawn_scenario_vehicle(
+            "vehicle.diamondback.century",
+            lane,
+            80.0,
+            0.0,
+            Vec::new(),
+            hold(),
+        )
+        .expect("spawn");
+    let car = background_car(&mut w, lane, 60.0);
+    run_until(&mut w, 15.0);
+    let v = w.vehicle(car).expect("waits a while first");
+    assert!(v.speed_mps < 0.1 && matches!(v.reason, Reason::Leader(_)));
+    run_until(&mut w, 40.0);
+    assert!(
+        w.vehicle(car).is_none(),
+        "still queued behind the scenario bicycle"
+    );
+    assert!(
+        w.vehicle(bike).is_some(),
+        "the scenario's own vehicle stays"
+    );
 }
