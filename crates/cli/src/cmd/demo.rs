@@ -333,8 +333,8 @@ fn priboot_section(
     }
     let _ = writeln!(
         md,
-        "**Read these numbers for what they are**: a network trained on the CPU on well under \
-         a kilometre of driving is not a good driver, and a route cut at {:.0} s cannot \
+        "**Read these numbers for what they are**: a network trained for minutes on the CPU \
+         on a few kilometres of driving at most is not a good driver, and a route cut at {:.0} s cannot \
          reach a high route completion. This part shows the pipeline end to end (train, \
          drive, score, replay); the paper's comparison is `priboot experiment paper`.\n",
         a.priboot_max_s

@@ -155,8 +155,8 @@ pub fn run(
             shipped.clone(),
             "none (the shipped checkpoint)".to_string(),
             Some(format!(
-                "the shipped checkpoint `assets/demo-model` ({}; see its README.md for how \
-                 it was trained)",
+                "the shipped checkpoint `assets/demo-model` (`{}`, trained by `priboot \
+                 experiment paper --scale small`: its README.md has the commands)",
                 shipped.display()
             )),
         ),
