@@ -60,6 +60,13 @@ impl Agent for TimedAgent {
         false
     }
     fn run_step(&mut self, obs: &Observation<'_>) -> Control {
+        if self.samples.lock().expect("one agent writes").is_empty() {
+            // The runner's worker thread, not main: libtorch's intra-op count is per thread.
+            println!(
+                "libtorch intra-op threads in the driving thread: {}",
+                priboot_model::tch::get_num_threads()
+            );
+        }
         let (t0, c0) = (Instant::now(), process_cpu_time_s());
         // The view the runner would draw for this checkpoint: RGB, or the 14 masks.
         let (img, masks) = match self.inner.bev_view() {

@@ -16,13 +16,13 @@ fn randomise_batch_norms(vs: &nn::VarStore) -> usize {
                 continue;
             };
             let mut var = t.shallow_clone();
-            let _ = var.copy_(&(Tensor::rand_like(t) * 1.5 + 0.5));
+            var.copy_(&(Tensor::rand_like(t) * 1.5 + 0.5));
             let mut mean = vars[&format!("{prefix}running_mean")].shallow_clone();
-            let _ = mean.copy_(&(Tensor::randn_like(t) * 0.5));
+            mean.copy_(&(Tensor::randn_like(t) * 0.5));
             let mut w = vars[&format!("{prefix}weight")].shallow_clone();
-            let _ = w.copy_(&(Tensor::rand_like(t) + 0.5));
+            w.copy_(&(Tensor::rand_like(t) + 0.5));
             let mut b = vars[&format!("{prefix}bias")].shallow_clone();
-            let _ = b.copy_(&(Tensor::randn_like(t) * 0.2));
+            b.copy_(&(Tensor::randn_like(t) * 0.2));
             n += 1;
         }
     });
@@ -85,7 +85,7 @@ fn inference_run_matches_predict() {
     ] {
         tch::manual_seed(5);
         let cfg = ModelConfig::with_backbone(kind);
-        let mut model = Model::new(&cfg, Device::Cpu).unwrap();
+        let model = Model::new(&cfg, Device::Cpu).unwrap();
         randomise_batch_norms(&model.vs);
         let image = Tensor::randn([1, 3, 224, 224], (Kind::Float, Device::Cpu));
         let vm = Tensor::rand([1, 11], (Kind::Float, Device::Cpu)) * 4.0 - 2.0;

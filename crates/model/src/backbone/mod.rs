@@ -51,6 +51,17 @@ impl Backbone {
     }
 }
 
+impl Backbone {
+    /// The eval-mode backbone with BatchNorm folded into the convolutions: a detached
+    /// copy for inference (see `backbone::FoldedBackbone`).
+    pub fn fold(&self, layout: Layout) -> FoldedBackbone {
+        match self {
+            Backbone::B0(m) => m.fold(layout),
+            Backbone::Lite0(m) => m.fold(layout),
+        }
+    }
+}
+
 /// The parts a training-time freeze of the first `stages` feature stages covers
 /// (`ModelConfig::freeze_backbone_stages`: 0 the stem, 1-7 the MBConv stages, 8 the head).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -135,16 +146,5 @@ mod freeze_tests {
             frozen_var_prefixes(&lite),
             ["_conv_stem.", "_bn0.", "_blocks.0."]
         );
-    }
-}
-
-impl Backbone {
-    /// The eval-mode backbone with BatchNorm folded into the convolutions: a detached
-    /// copy for inference (see `backbone::FoldedBackbone`).
-    pub fn fold(&self, layout: Layout) -> FoldedBackbone {
-        match self {
-            Backbone::B0(m) => m.fold(layout),
-            Backbone::Lite0(m) => m.fold(layout),
-        }
     }
 }
