@@ -273,7 +273,12 @@ fn main() -> anyhow::Result<()> {
             a.steps
         );
     }
-    network_variants(&a.checkpoint, a.net_calls)?;
+    // On a fresh thread, as the runner drives on one (libtorch's OpenMP team is per calling
+    // thread; on the main thread these calls ran ~10x slower here under load).
+    let (ckpt, calls) = (a.checkpoint.clone(), a.net_calls);
+    std::thread::spawn(move || network_variants(&ckpt, calls))
+        .join()
+        .map_err(|_| anyhow::anyhow!("the network timing thread panicked"))??;
     println!("load average at the end {}", load_average());
     Ok(())
 }
@@ -358,7 +363,7 @@ fn network_variants(checkpoint: &std::path::Path, calls: usize) -> anyhow::Resul
         }
     }
     println!(
-        "network alone, batch 1, {} threads, {calls} interleaved calls each (load average {}):",
+        "network alone, batch 1, {} threads (own thread), {calls} interleaved calls each (load average {}):",
         priboot_model::tch::get_num_threads(),
         load_average()
     );
