@@ -616,7 +616,11 @@ fn interurban_actor_flow_ego_turns_left_across_the_flow_town04() {
 fn left_side_road(
     ctx: &MapContext,
     cfg: &ScenarioConfig,
-) -> (Waypoint, Waypoint, priboot_sim::scenario::flows::geometry::Entry) {
+) -> (
+    Waypoint,
+    Waypoint,
+    priboot_sim::scenario::flows::geometry::Entry,
+) {
     use priboot_sim::scenario::flows::geometry::*;
     let map = &*ctx.map;
     let wp = map

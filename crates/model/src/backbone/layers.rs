@@ -168,10 +168,7 @@ impl Layout {
     pub fn apply(self, x: &Tensor) -> Tensor {
         match self {
             Layout::Contiguous => x.contiguous(),
-            Layout::ChannelsLast => x
-                .permute([0, 2, 3, 1])
-                .contiguous()
-                .permute([0, 3, 1, 2]),
+            Layout::ChannelsLast => x.permute([0, 2, 3, 1]).contiguous().permute([0, 3, 1, 2]),
         }
     }
 }
