@@ -3,38 +3,14 @@
 //! per-tick debug record.
 
 use priboot_agents::priboot::{PribootAgent, Rule, TargetPointPolicy};
-use priboot_routes::{read_route_file, RoutePlanner};
-use priboot_sim::{run_route, Agent, MapContext, RunConfig, WorldConfig};
-use std::path::Path;
-use std::sync::Arc;
+use priboot_sim::{run_route, Agent};
 
-const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data");
+mod common;
 
 #[test]
 fn drives_a_town01_route_start_and_records_every_tick() {
-    let file = read_route_file(Path::new(&format!("{DATA}/routes/bench2drive220.xml")))
-        .expect("route file");
-    let route = file
-        .routes
-        .iter()
-        .find(|r| r.town == "Town01")
-        .expect("a Town01 route");
-    let map = priboot_map::Map::from_file(format!("{DATA}/maps/Town01.xodr")).expect("map");
-    let ctx = Arc::new(MapContext::new(Arc::new(map)));
-    let dense = RoutePlanner::new(&*ctx.map)
-        .plan(&route.keypoints)
-        .expect("plan");
-    let cfg = RunConfig {
-        world: WorldConfig {
-            vehicles: 0,
-            walkers: 0,
-            props: 0,
-            ..WorldConfig::default()
-        },
-        // The BEV is rendered every tick (debug build): keep the run short.
-        max_ticks: 160,
-        ..RunConfig::default()
-    };
+    let (ctx, dense) = common::town01_route();
+    let cfg = common::empty_world(160);
     let mut agent = PribootAgent::new(TargetPointPolicy { speed_mps: 4.0 });
     assert!(agent.wants_bev());
     let run = run_route(&ctx, &dense, "RouteScenario_0_rep0", 0, &mut agent, &cfg).expect("run");

@@ -7,12 +7,9 @@ use priboot_agents::priboot::{
     WaypointPolicy,
 };
 use priboot_bev::{Layer, LAYER_COUNT, NET};
-use priboot_routes::{read_route_file, RoutePlanner};
-use priboot_sim::{run_route, Agent, BevView, MapContext, RunConfig, WorldConfig};
-use std::path::Path;
-use std::sync::Arc;
+use priboot_sim::{run_route, Agent, BevView};
 
-const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data");
+mod common;
 
 /// Drives like `TargetPointPolicy` and records what each tick's input held.
 struct MaskProbe {
@@ -41,28 +38,8 @@ impl WaypointPolicy for MaskProbe {
 
 #[test]
 fn the_observation_carries_masks_when_the_policy_reads_them() {
-    let file = read_route_file(Path::new(&format!("{DATA}/routes/bench2drive220.xml")))
-        .expect("route file");
-    let route = file
-        .routes
-        .iter()
-        .find(|r| r.town == "Town01")
-        .expect("a Town01 route");
-    let map = priboot_map::Map::from_file(format!("{DATA}/maps/Town01.xodr")).expect("map");
-    let ctx = Arc::new(MapContext::new(Arc::new(map)));
-    let dense = RoutePlanner::new(&*ctx.map)
-        .plan(&route.keypoints)
-        .expect("plan");
-    let cfg = RunConfig {
-        world: WorldConfig {
-            vehicles: 0,
-            walkers: 0,
-            props: 0,
-            ..WorldConfig::default()
-        },
-        max_ticks: 40,
-        ..RunConfig::default()
-    };
+    let (ctx, dense) = common::town01_route();
+    let cfg = common::empty_world(40);
     // The RGB agent gets the RGB view, as before.
     let rgb_agent = PribootAgent::new(TargetPointPolicy { speed_mps: 4.0 });
     assert_eq!(rgb_agent.bev_view(), BevView::NetworkRgb);
