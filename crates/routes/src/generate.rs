@@ -1,18 +1,33 @@
 //! Seeded random routes on any map, written in the Leaderboard 2.0 layout: the routes of the
 //! generated default town, and train/validation routes on any town.
 //!
-//! A route is a random drive along the lane graph (a random successor at every junction) from a
-//! random driving-lane start; keypoints are dropped every `keypoint_spacing_m` outside junctions,
-//! as the Leaderboard's files space theirs. Each candidate is re-planned with the
-//! [`RoutePlanner`], so every written route is one the evaluator can interpolate, and kept only
-//! if its dense length reaches 90 % of the target.
+//! A route is a random drive along the lane graph (a random successor at every junction, never
+//! a lane change) from a random driving-lane start; keypoints are dropped every
+//! `keypoint_spacing_m` outside junctions, as the Leaderboard's files space theirs, and the
+//! route is kept only if its dense length reaches 90 % of the target.
+//!
+//! The written route must be the drive, because the evaluator re-plans it with CARLA's
+//! GlobalRoutePlanner ([`RoutePlanner`]) and that planner does not follow a drive on its own:
+//! its lane changes cost nothing, so between two keypoints it takes the shortest junction
+//! connector and changes lanes on either side of the junction to reach it and to get back to
+//! the next keypoint's lane. On Town04/Town06 (left turns from several lanes) that gave dense
+//! routes with three lane changes in 16 m, which no driver follows. So each leg (keypoint to
+//! keypoint) is planned as it is driven and kept only if the plan has no lane change and stays
+//! on the lanes the leg drove; a leg that fails is re-driven with new random choices, and
+//! after `LEG_TRIES` failures the drive backs up one keypoint (the lane that forces the detour
+//! may have been chosen a leg earlier). Pinning keypoints instead cannot work outside junctions
+//! (a zero-cost lane change is available at every lane's entry) and inside junctions would rest
+//! on projections among overlapping connectors and split a turn's RoadOption. Everything draws
+//! from the one seeded stream, so the routes stay deterministic.
 
+use crate::dense::RoadOption;
 use crate::model::{Route, RouteFile, WeatherKeyframe};
 use crate::placement::{place_scenarios, PlacementSpec};
 use crate::planner::RoutePlanner;
-use priboot_map::{LaneType, Map, Waypoint};
+use priboot_map::{LaneType, Location, Map, Waypoint};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use std::collections::HashSet;
 
 /// What to generate.
 #[derive(Debug, Clone, PartialEq)]
@@ -67,6 +82,14 @@ pub enum RouteGenError {
 
 const STEP_M: f64 = 2.0;
 const TRIES_PER_ROUTE: usize = 60;
+/// Re-drives of one leg before the drive backs up a keypoint.
+const LEG_TRIES: usize = 6;
+/// Legs driven (kept or not) per candidate drive before it is given up.
+const LEG_BUDGET_PER_DRIVE: usize = 400;
+/// Planned points in a row allowed off the lanes a leg drove (1 m apart).
+const MAX_OFF_DRIVE_POINTS: usize = 2;
+/// A leg that drives farther than this (junction lanes looping) counts as a dead end.
+const MAX_LEG_M: f64 = 1000.0;
 
 /// Generates `spec.count` routes on `map` (the file's `town` attribute is the map's name).
 pub fn generate_routes(map: &Map, spec: &RouteGenSpec) -> Result<RouteFile, RouteGenError> {
@@ -95,7 +118,7 @@ pub fn generate_routes(map: &Map, spec: &RouteGenSpec) -> Result<RouteFile, Rout
     while routes.len() < spec.count && tries < max_tries {
         tries += 1;
         let start = starts[rng.gen_range(0..starts.len())];
-        let Some(keypoints) = random_drive(map, start, spec, &mut rng) else {
+        let Some(keypoints) = random_drive(map, &planner, start, spec, &mut rng) else {
             continue;
         };
         let Ok(dense) = planner.plan(&keypoints) else {
@@ -134,55 +157,136 @@ pub fn generate_routes(map: &Map, spec: &RouteGenSpec) -> Result<RouteFile, Rout
     Ok(RouteFile { routes })
 }
 
-/// Keypoints of one random drive of about `spec.length_m`, or `None` at a dead end or a loop
-/// back onto the start lane (which the planner would shortcut).
+/// A keypoint of the drive being built: where it is, and how far the drive had come.
+struct DriveKeypoint {
+    waypoint: Waypoint,
+    /// As written to the file (millimetres), so that legs are planned from what is written.
+    location: Location,
+    driven_m: f64,
+    /// Legs from here that the planner did not follow.
+    failed_legs: usize,
+}
+
+/// Keypoints of one random drive of about `spec.length_m` whose every leg the planner follows,
+/// or `None` when the drive gets stuck (dead ends, or no leg the planner follows).
 fn random_drive(
     map: &Map,
+    planner: &RoutePlanner<'_, Map>,
     start: Waypoint,
     spec: &RouteGenSpec,
     rng: &mut ChaCha8Rng,
-) -> Option<Vec<priboot_map::Location>> {
-    let mut keypoints = vec![start.location()];
-    let mut wp = start;
-    let mut driven = 0.0;
-    let mut since_keypoint = 0.0;
+) -> Option<Vec<Location>> {
     // A little past the target, so that the planned route (which cuts nothing) still reaches it.
     let target = spec.length_m * 1.02;
-    while driven < target {
-        let next = map.next(&wp, STEP_M);
-        if next.is_empty() {
+    let mut drive = vec![DriveKeypoint {
+        waypoint: start,
+        location: written(start.location()),
+        driven_m: 0.0,
+        failed_legs: 0,
+    }];
+    let mut budget = LEG_BUDGET_PER_DRIVE;
+    while drive.last()?.driven_m < target {
+        if budget == 0 {
             return None;
         }
-        let chosen = next[rng.gen_range(0..next.len())];
-        driven += STEP_M;
-        since_keypoint += STEP_M;
-        wp = chosen;
-        if since_keypoint >= spec.keypoint_spacing_m && !wp.is_junction {
-            keypoints.push(wp.location());
-            since_keypoint = 0.0;
-        }
-    }
-    if wp.is_junction {
-        // End on a lane, not inside a junction: drive on to the junction's exit.
-        for _ in 0..100 {
-            let next = map.next(&wp, STEP_M);
-            let first = *next.first()?;
-            wp = first;
-            if !wp.is_junction {
-                break;
+        budget -= 1;
+        let from = drive.last()?;
+        let leg = random_leg(map, from, spec.keypoint_spacing_m, target, rng)
+            .filter(|leg| planner_follows(planner, from.location, leg));
+        match leg {
+            Some(leg) => drive.push(leg.end),
+            None => {
+                let from = drive.last_mut()?;
+                from.failed_legs += 1;
+                if from.failed_legs >= LEG_TRIES {
+                    // The start itself is never given up here: a new start is a new candidate.
+                    if drive.len() == 1 {
+                        return None;
+                    }
+                    drive.pop();
+                }
             }
         }
     }
-    if keypoints.last().map(|k| k.distance(&wp.location()) > 1.0) == Some(true) {
-        keypoints.push(wp.location());
+    (drive.len() >= 2).then(|| drive.into_iter().map(|k| k.location).collect())
+}
+
+/// One leg of the drive from `from`: the lanes it drove and the keypoint it ends at (outside a
+/// junction, after `spacing_m` or at the drive's target), or `None` at a dead end.
+struct Leg {
+    lanes: HashSet<(u32, u32, i32)>,
+    end: DriveKeypoint,
+}
+
+fn random_leg(
+    map: &Map,
+    from: &DriveKeypoint,
+    spacing_m: f64,
+    target_m: f64,
+    rng: &mut ChaCha8Rng,
+) -> Option<Leg> {
+    let mut wp = from.waypoint;
+    let mut lanes = HashSet::from([lane_of(&wp)]);
+    let mut driven = from.driven_m;
+    let mut since_keypoint = 0.0;
+    while wp.is_junction || (since_keypoint < spacing_m && driven < target_m) {
+        let next = map.next(&wp, STEP_M);
+        if next.is_empty() || since_keypoint > MAX_LEG_M {
+            return None;
+        }
+        wp = next[rng.gen_range(0..next.len())];
+        lanes.insert(lane_of(&wp));
+        driven += STEP_M;
+        since_keypoint += STEP_M;
     }
-    // Millimetres, as route files print them (shortest-repr XML stays readable).
+    Some(Leg {
+        lanes,
+        end: DriveKeypoint {
+            waypoint: wp,
+            location: written(wp.location()),
+            driven_m: driven,
+            failed_legs: 0,
+        },
+    })
+}
+
+/// Whether the planner, from `from` to the leg's end, follows the leg: no lane change, and no
+/// more than `MAX_OFF_DRIVE_POINTS` points in a row on a lane the leg did not drive (single
+/// points where two lanes meet can carry the other lane's id; a different junction connector
+/// is metres long). The dense points of one keypoint pair do not depend on the pairs before
+/// it, so legs that pass one by one make a route that passes as a whole.
+fn planner_follows(planner: &RoutePlanner<'_, Map>, from: Location, leg: &Leg) -> bool {
+    let Ok(dense) = planner.trace_route(from, leg.end.location) else {
+        return false;
+    };
+    let mut off_drive = 0;
+    for p in &dense.points {
+        if matches!(
+            p.option,
+            RoadOption::ChangeLaneLeft | RoadOption::ChangeLaneRight
+        ) {
+            return false;
+        }
+        off_drive = if leg.lanes.contains(&lane_of(&p.waypoint)) {
+            0
+        } else {
+            off_drive + 1
+        };
+        if off_drive > MAX_OFF_DRIVE_POINTS {
+            return false;
+        }
+    }
+    true
+}
+
+fn lane_of(w: &Waypoint) -> (u32, u32, i32) {
+    (w.road_id, w.section_id, w.lane_id)
+}
+
+/// Millimetres, as route files print them (shortest-repr XML stays readable).
+fn written(k: Location) -> Location {
     let mm = |v: f64| (v * 1000.0).round() / 1000.0;
-    let keypoints: Vec<_> = keypoints
-        .into_iter()
-        .map(|k| priboot_map::Location::new(mm(k.x), mm(k.y), mm(k.z)))
-        .collect();
-    (keypoints.len() >= 2).then_some(keypoints)
+    Location::new(mm(k.x), mm(k.y), mm(k.z))
 }
 
 /// One clear-noon weather for the whole route, as many Leaderboard routes have.
