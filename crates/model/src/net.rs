@@ -142,6 +142,12 @@ impl PribootNet {
         self.backbone.fold(layout)
     }
 
+    /// Runs the backbone's frozen stages folded from now on (`Backbone::fold_frozen`); the
+    /// trainer calls it after loading the weights.
+    pub fn fold_frozen_backbone(&mut self, layout: Layout) {
+        self.backbone.fold_frozen(layout)
+    }
+
     /// Everything after the backbone's logits.
     fn head_t(&self, logits: &Tensor, vm: &Tensor, train: bool) -> Prediction {
         let f_img = logits.apply(&self.img_linear).apply(&self.img_norm).tanh();

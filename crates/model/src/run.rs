@@ -15,7 +15,7 @@
 //! are reset per epoch. A resumed run therefore ends with the same weights as an
 //! uninterrupted one (same device and thread count).
 use crate::adam::{Adam, AdamConfig};
-use crate::backbone::frozen_var_prefixes;
+use crate::backbone::{frozen_var_prefixes, Layout};
 use crate::batch::BatchSource;
 use crate::config::ModelConfig;
 use crate::error::{ModelError, Result};
@@ -268,7 +268,7 @@ pub fn train_run(
         } else if let Some(w) = &cfg.backbone_weights {
             model.load_backbone(w)?;
         }
-        freeze_backbone(&model);
+        freeze_backbone(&mut model);
         let adam = Adam::new(&model.vs, adam_config(cfg));
         (model, adam, RunState::default())
     };
@@ -332,8 +332,10 @@ pub fn train_run(
 }
 
 /// Takes the variables of the backbone stages frozen by `freeze_backbone_stages` out of
-/// training (`requires_grad` off, so [`Adam`] never holds them); returns how many tensors.
-pub fn freeze_backbone(model: &Model) -> usize {
+/// training (`requires_grad` off, so [`Adam`] never holds them) and has the backbone run
+/// them as a BN-folded, channels-last copy (`Backbone::fold_frozen`: the same activations,
+/// about twice as fast on CPU); returns how many tensors were frozen.
+pub fn freeze_backbone(model: &mut Model) -> usize {
     let prefixes: Vec<String> = frozen_var_prefixes(model.config())
         .into_iter()
         .map(|p| format!("{BACKBONE_PREFIX}{p}"))
@@ -345,6 +347,7 @@ pub fn freeze_backbone(model: &Model) -> usize {
             n += 1;
         }
     }
+    model.net.fold_frozen_backbone(Layout::ChannelsLast);
     n
 }
 
@@ -371,8 +374,8 @@ fn resume(cfg: &TrainRunConfig, out_dir: &Path, device: Device) -> Result<(Model
             "the config differs from the run's (only epochs, patience and keep_every may change on --resume)",
         ));
     }
-    let model = Model::load(&last, device)?;
-    freeze_backbone(&model);
+    let mut model = Model::load(&last, device)?;
+    freeze_backbone(&mut model);
     let mut adam = Adam::new(&model.vs, adam_config(cfg));
     adam.load(&last.join(OPTIMIZER_FILE), state.step)?;
     let mut state = state;

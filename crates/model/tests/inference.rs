@@ -108,3 +108,48 @@ fn inference_run_matches_predict() {
         assert!(rel_diff(&p.waypoints, &want.waypoints) < 1e-5);
     }
 }
+
+/// The training-time fold of the frozen stages (`Backbone::fold_frozen`, which the trainer
+/// switches on) must give what the layers give, in eval and in training mode, and leave
+/// the trainable part in the autograd graph.
+fn check_frozen_fold(kind: BackboneKind, stages: i64) {
+    tch::manual_seed(5);
+    let cfg = ModelConfig {
+        freeze_backbone_stages: stages,
+        // No randomness in training mode, so the two forwards can be compared.
+        classifier_dropout: 0.0,
+        stochastic_depth: 0.0,
+        ..ModelConfig::with_backbone(kind)
+    };
+    let vs = nn::VarStore::new(Device::Cpu);
+    let layers = Backbone::new(vs.root(), &cfg);
+    randomise_batch_norms(&vs);
+    let mut vs2 = nn::VarStore::new(Device::Cpu);
+    let mut folded = Backbone::new(vs2.root(), &cfg);
+    vs2.copy(&vs).expect("same variables");
+    folded.fold_frozen(Layout::ChannelsLast);
+    // 128 px: the last stages still have 4×4 maps, so training-mode BatchNorm normalises
+    // over 64 values a channel (on 2×2 maps it amplifies float rounding tenfold).
+    let x = Tensor::randn([4, 3, 128, 128], (Kind::Float, Device::Cpu));
+    let eval_want = tch::no_grad(|| layers.forward_t(&x, false));
+    let eval_got = tch::no_grad(|| folded.forward_t(&x, false));
+    let d = rel_diff(&eval_got, &eval_want);
+    assert!(d < 1e-5, "{kind:?} frozen {stages}: eval rel diff {d:e}");
+    // Training mode: the trainable layers use batch statistics (the same in both).
+    let train_want = layers.forward_t(&x, true);
+    let train_got = folded.forward_t(&x, true);
+    // Batch-statistics BN after the frozen part magnifies the fold's rounding (up to 7.5e-5
+    // measured here); a wrong fold is off by O(1).
+    let d = rel_diff(&train_got, &train_want);
+    assert!(d < 3e-4, "{kind:?} frozen {stages}: train rel diff {d:e}");
+    assert!(train_got.requires_grad(), "the classifier still trains");
+}
+
+#[test]
+fn folded_frozen_stages_equal_the_layers() {
+    for stages in [1, 6, 8, 9] {
+        check_frozen_fold(BackboneKind::EfficientnetLite0, stages);
+    }
+    check_frozen_fold(BackboneKind::EfficientnetB0, 6);
+    check_frozen_fold(BackboneKind::EfficientnetB0, 9);
+}

@@ -112,3 +112,35 @@ impl FoldedBackbone {
             .linear(&self.fc_w, Some(&self.fc_b))
     }
 }
+
+/// The frozen leading part of a backbone (`ModelConfig::freeze_backbone_stages`) in folded
+/// form, for training: frozen stages run without gradients on BatchNorm's running
+/// statistics anyway, so the folded copy computes the same activations (up to float
+/// rounding) in about half the time of the training graph at batch 32 on CPU (channels-last).
+/// It copies the weights as they are when made: build it after loading them.
+#[derive(Debug)]
+pub(crate) struct FoldedPrefix {
+    pub(crate) stem: FoldedConv,
+    /// The leading frozen blocks.
+    pub(crate) blocks: Vec<FoldedBlock>,
+    /// The head conv, when it is frozen too.
+    pub(crate) head: Option<FoldedConv>,
+    pub(crate) layout: Layout,
+}
+
+impl FoldedPrefix {
+    /// [N, C, H, W] images → the activations after the prefix, contiguous NCHW (what the
+    /// trainable layers after it expect), without autograd.
+    pub(crate) fn forward(&self, x: &Tensor) -> Tensor {
+        tch::no_grad(|| {
+            let mut h = self.stem.forward(&self.layout.apply(x));
+            for b in &self.blocks {
+                h = b.forward(&h);
+            }
+            if let Some(head) = &self.head {
+                h = head.forward(&h);
+            }
+            h.contiguous()
+        })
+    }
+}

@@ -60,6 +60,15 @@ impl Backbone {
             Backbone::Lite0(m) => m.fold(layout),
         }
     }
+    /// From now on runs the stages frozen by `freeze_backbone_stages` as a BN-folded,
+    /// detached copy of their current weights (training speed; same activations up to float
+    /// rounding). Call once the weights are loaded: later changes to them do not reach it.
+    pub fn fold_frozen(&mut self, layout: Layout) {
+        match self {
+            Backbone::B0(m) => m.fold_frozen(layout),
+            Backbone::Lite0(m) => m.fold_frozen(layout),
+        }
+    }
 }
 
 /// The parts a training-time freeze of the first `stages` feature stages covers
