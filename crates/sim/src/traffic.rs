@@ -203,6 +203,95 @@ impl Conflicts {
     }
 }
 
+/// Centre lines closer than this are one lane for car following, metres: two cars side by
+/// side need about a car's width (the widest background car is 2.8 m wide, most ~2.1 m).
+const FORK_CLEARANCE_M: f64 = 2.2;
+
+/// Lanes that leave the same lane end side by side (connectors forking inside a junction:
+/// straight on and a turn from one entry lane): near the fork they overlap, so a car on one
+/// is a leader for a car on the other until it has left the shared stretch.
+#[derive(Debug, Default)]
+pub struct Forks {
+    /// Per path: (sibling path, shared length: arc length from the start over which the two
+    /// centre lines stay within `FORK_CLEARANCE_M`).
+    siblings: Vec<Vec<(u32, f64)>>,
+}
+
+impl Forks {
+    pub fn build(graph: &LaneGraph) -> Forks {
+        let mut siblings: Vec<Vec<(u32, f64)>> = vec![Vec::new(); graph.paths.len()];
+        for p in &graph.paths {
+            let nexts: Vec<u32> = p
+                .next
+                .iter()
+                .copied()
+                .filter(|&q| graph.paths[q as usize].lane_type == LaneType::DRIVING)
+                .collect();
+            for &a in &nexts {
+                for &b in &nexts {
+                    if a == b || siblings[a as usize].iter().any(|s| s.0 == b) {
+                        continue;
+                    }
+                    let shared = shared_length(&graph.paths[a as usize], &graph.paths[b as usize]);
+                    if shared > 0.0 {
+                        siblings[a as usize].push((b, shared));
+                    }
+                }
+            }
+        }
+        Forks { siblings }
+    }
+
+    /// The paths forking off beside `path`, with their shared lengths.
+    pub fn of(&self, path: u32) -> &[(u32, f64)] {
+        self.siblings
+            .get(path as usize)
+            .map_or(&[], |v| v.as_slice())
+    }
+}
+
+/// Arc length along `a` from its start over which `b`'s centre line stays within
+/// `FORK_CLEARANCE_M` of it (0 when they do not start together).
+fn shared_length(a: &crate::lanes::LanePath, b: &crate::lanes::LanePath) -> f64 {
+    let (Some(sa), Some(sb)) = (a.points.first(), b.points.first()) else {
+        return 0.0;
+    };
+    if (sa[0] - sb[0]).hypot(sa[1] - sb[1]) > 0.5 {
+        return 0.0;
+    }
+    // Walk `a` in steps of at most 0.5 m; stop where `b` is farther than the clearance.
+    let mut shared = 0.0;
+    let mut d = 0.0;
+    while d <= a.length {
+        let (pt, _, _) = a.pose_at(d, 0);
+        if distance_to_polyline(&b.points, pt) > FORK_CLEARANCE_M {
+            break;
+        }
+        shared = d;
+        d += 0.5;
+    }
+    shared
+}
+
+fn distance_to_polyline(points: &[[f64; 3]], p: [f64; 3]) -> f64 {
+    let mut best = f64::INFINITY;
+    for w in points.windows(2) {
+        let (ax, ay) = (w[0][0], w[0][1]);
+        let (dx, dy) = (w[1][0] - ax, w[1][1] - ay);
+        let l2 = dx * dx + dy * dy;
+        let t = if l2 > 0.0 {
+            (((p[0] - ax) * dx + (p[1] - ay) * dy) / l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        best = best.min((ax + t * dx - p[0]).hypot(ay + t * dy - p[1]));
+    }
+    if points.len() == 1 {
+        best = (points[0][0] - p[0]).hypot(points[0][1] - p[1]);
+    }
+    best
+}
+
 /// Two lane polylines conflict if they intersect anywhere except at a shared start (lanes
 /// that fork from the same lane touch there without crossing).
 fn paths_conflict(graph: &LaneGraph, a: u32, b: u32) -> bool {
@@ -321,6 +410,8 @@ pub fn new_vehicle(
 /// Everything one vehicle update reads besides the vehicle itself.
 pub struct TrafficCtx<'a> {
     pub graph: &'a LaneGraph,
+    /// Forking lanes of `graph` (see [`Forks`]).
+    pub forks: &'a Forks,
     pub signals: &'a Signals,
     pub ego: Option<EgoView>,
     pub walkers: &'a [CrossingWalker],
@@ -376,14 +467,24 @@ pub fn update_vehicle(
     loop {
         if !found_leader {
             let mut best: Option<Occupant> = None;
-            for o in occ.on(path) {
+            let mut consider = |o: &Occupant| {
                 if o.who == idx || (o.who == EGO_SLOT && !watch_ego) {
-                    continue;
+                    return;
                 }
                 let ahead = base + o.d;
                 if ahead > 0.0 && best.is_none_or(|b| base + b.d > ahead) {
                     best = Some(*o);
                 }
+            };
+            occ.on(path).iter().for_each(&mut consider);
+            // Whoever is on a lane forking off beside this one, still with its rear on the
+            // shared stretch, is in this lane too (both start at the same point, so arc
+            // lengths compare directly).
+            for &(sib, shared) in ctx.forks.of(path) {
+                occ.on(sib)
+                    .iter()
+                    .filter(|o| o.d - o.half_length < shared)
+                    .for_each(&mut consider);
             }
             if let Some(o) = best {
                 constrain(

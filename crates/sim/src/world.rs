@@ -9,8 +9,8 @@ use crate::geom::Obb;
 use crate::lanes::{LaneGraph, LanePosition};
 use crate::signals::Signals;
 use crate::traffic::{
-    self, Advance, Conflicts, CrossingWalker, EgoView, Occupancy, Occupant, Vehicle, VehicleScript,
-    EGO_SLOT,
+    self, Advance, Conflicts, CrossingWalker, EgoView, Forks, Occupancy, Occupant, Vehicle,
+    VehicleScript, EGO_SLOT,
 };
 use crate::walkers::{self, SidewalkSlots, Walker, WalkerMode};
 use priboot_map::{LaneType, Map, Transform};
@@ -144,6 +144,8 @@ pub struct MapContext {
     /// Spawn slots for vehicles: (path, arc length), every 8 m of non-junction lane.
     pub vehicle_slots: Vec<(u32, f64, f64, f64)>,
     pub sidewalk_slots: SidewalkSlots,
+    /// Lanes forking side by side (car following across connectors of one entry lane).
+    pub forks: Forks,
 }
 
 impl MapContext {
@@ -162,11 +164,13 @@ impl MapContext {
             }
         }
         let sidewalk_slots = SidewalkSlots::build(&graph, 5.0);
+        let forks = Forks::build(&graph);
         MapContext {
             map,
             graph,
             vehicle_slots,
             sidewalk_slots,
+            forks,
         }
     }
 }
@@ -544,6 +548,7 @@ impl World {
         }
         let ctx = traffic::TrafficCtx {
             graph: g,
+            forks: &self.ctx.forks,
             signals: &self.signals,
             ego: Some(EgoView {
                 obb: Obb::new(
