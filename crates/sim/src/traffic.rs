@@ -47,8 +47,6 @@ pub struct Vehicle {
     pub(crate) blocked_by_scenario_s: f64,
     /// Seconds below the Traffic Manager's stopped speed (its ALSM idle time).
     pub(crate) idle_s: f64,
-    /// Seconds held in place by a standing ego it would otherwise drive into.
-    pub(crate) held_by_ego_s: f64,
     /// What limited the last step (for diagnostics).
     pub reason: Reason,
     /// Approach path whose stop sign this vehicle has already honoured.
@@ -398,7 +396,6 @@ pub fn new_vehicle(
         stop_wait_s: 0.0,
         blocked_by_scenario_s: 0.0,
         idle_s: 0.0,
-        held_by_ego_s: 0.0,
         reason: Reason::Free,
         stopped_for: None,
         script: None,

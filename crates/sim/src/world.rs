@@ -27,10 +27,6 @@ pub const EGO_ID: u64 = 1;
 const SCRIPTED_SLOT: u32 = u32::MAX - 1;
 /// Seconds a background car waits behind a standing scenario actor before it is respawned.
 const GIVE_UP_BEHIND_SCENARIO_S: f64 = 20.0;
-/// Seconds a background car stands held by a standing ego (moving would drive into it)
-/// before it is respawned. Such a pair waits for each other for good: the car cannot steer
-/// around the ego, and the ego's agent waits for the car in its way.
-const GIVE_UP_HELD_BY_EGO_S: f64 = 10.0;
 /// The Traffic Manager's stuck-vehicle removal (its ALSM with the `VehicleRemoval`
 /// constants): slower than this a vehicle is idle, m/s.
 const TM_STOPPED_MPS: f64 = 0.8;
@@ -40,6 +36,15 @@ const TM_BLOCKED_S: f64 = 90.0;
 const TM_RED_LIGHT_BLOCKED_S: f64 = 180.0;
 /// Least time between two removals (only the vehicle idle longest goes), seconds.
 const TM_BETWEEN_REMOVALS_S: f64 = 10.0;
+/// The ego's view: PRIBOOT's BEV (1000 x 800 px at 10 px/m, the ego at 70 % of its height)
+/// covers 70 m ahead, 30 m behind and 40 m to each side. Actors must not pop up or vanish
+/// there: the agent (and the recorded dataset) would see it.
+const VIEW_AHEAD_M: f64 = 70.0;
+const VIEW_BEHIND_M: f64 = 30.0;
+const VIEW_SIDE_M: f64 = 40.0;
+/// Kept clear beyond the view's edges, so that no part of an actor's body is in view (half
+/// the longest blueprint, the bus, is 5.1 m).
+const VIEW_MARGIN_M: f64 = 6.0;
 
 /// World parameters.
 #[derive(Clone, Debug, PartialEq)]
@@ -236,10 +241,10 @@ impl World {
         w.locate_ego();
         w.spawn_statics();
         for _ in 0..w.cfg.vehicles {
-            w.spawn_vehicle(8.0);
+            w.spawn_vehicle(8.0, false);
         }
         for _ in 0..w.cfg.walkers {
-            w.spawn_walker(3.0);
+            w.spawn_walker(3.0, false);
         }
         w
     }
@@ -473,7 +478,7 @@ impl World {
         }
         for i in respawn.into_iter().rev() {
             self.walkers.swap_remove(i);
-            self.spawn_walker(25.0);
+            self.spawn_walker(25.0, true);
         }
     }
 
@@ -563,7 +568,7 @@ impl World {
             walkers: &self.crossing,
             dt,
         };
-        let ego_standing = self.ego.speed_mps.abs() < 0.1;
+        let view = self.ego_view();
         // Vehicles a scenario spawned (not background ones it took over) that stand: the
         // bicycles of HazardAtSideLane at the end of their ride, a held flow car.
         self.standing_scenario.clear();
@@ -591,8 +596,11 @@ impl World {
             } else {
                 v.blocked_by_scenario_s = 0.0;
             }
+            // This give-up is ours (in CARLA the queue waits for the Traffic Manager's
+            // removal below): it happens only out of the ego's view, so that no car
+            // vanishes where the agent sees it; in view the car waits as CARLA's would.
             if v.blocked_by_scenario_s > GIVE_UP_BEHIND_SCENARIO_S
-                || v.held_by_ego_s > GIVE_UP_HELD_BY_EGO_S
+                && !view.contains(v.pose[0], v.pose[1])
             {
                 dead.push(i);
                 continue;
@@ -608,11 +616,6 @@ impl World {
             if r == Advance::DeadEnd {
                 dead.push(i);
                 continue;
-            }
-            if v.script.is_none() && ego_standing && v.reason == traffic::Reason::Ego {
-                v.held_by_ego_s += dt;
-            } else {
-                v.held_by_ego_s = 0.0;
             }
             if v.speed_mps < TM_STOPPED_MPS {
                 v.idle_s += dt;
@@ -650,7 +653,7 @@ impl World {
             let scripted = self.vehicles[i].script.is_some();
             self.vehicles.swap_remove(i);
             if !scripted {
-                self.spawn_vehicle(30.0);
+                self.spawn_vehicle(30.0, true);
             }
         }
     }
@@ -790,11 +793,35 @@ impl World {
         self.next_id
     }
 
-    /// Slot indices within the spawn ring around the ego (all slots without a radius).
-    fn candidates(&self, slots: &[(u32, f64, f64, f64)], min_m: f64) -> Vec<usize> {
+    /// Slot indices within the spawn ring around the ego (all slots without a radius); with
+    /// `hidden`, only those out of the ego's view (every spawn after the world's first
+    /// population: nothing may pop up where the agent sees it).
+    fn candidates(&self, slots: &[(u32, f64, f64, f64)], min_m: f64, hidden: bool) -> Vec<usize> {
+        let view = self.ego_view();
         (0..slots.len())
-            .filter(|&i| self.within_radius(slots[i].2, slots[i].3, min_m))
+            .filter(|&i| {
+                let (x, y) = (slots[i].2, slots[i].3);
+                self.within_radius(x, y, min_m) && !(hidden && view.contains(x, y))
+            })
             .collect()
+    }
+
+    /// The ego's view box (see `VIEW_AHEAD_M`).
+    fn ego_view(&self) -> ViewBox {
+        let (s, c) = self.ego.yaw_deg.to_radians().sin_cos();
+        ViewBox {
+            x: self.ego.x,
+            y: self.ego.y,
+            c,
+            s,
+        }
+    }
+
+    /// Whether (x, y) lies in the ego's view: its BEV's 70 m ahead, 30 m behind and 40 m to
+    /// each side, plus a margin of 6 m. Background actors neither appear nor (except by the
+    /// Traffic Manager's stuck-vehicle removal, as in CARLA) disappear there.
+    pub fn in_ego_view(&self, x: f64, y: f64) -> bool {
+        self.ego_view().contains(x, y)
     }
 
     fn within_radius(&self, x: f64, y: f64, min_m: f64) -> bool {
@@ -802,15 +829,16 @@ impl World {
         d >= min_m && self.cfg.radius_m.is_none_or(|r| d <= r)
     }
 
-    /// Spawns one vehicle on a free slot at least `min_m` from the ego; false if none found.
-    fn spawn_vehicle(&mut self, min_m: f64) -> bool {
+    /// Spawns one vehicle on a free slot at least `min_m` from the ego (and out of its view
+    /// when `hidden`); false if none found.
+    fn spawn_vehicle(&mut self, min_m: f64, hidden: bool) -> bool {
         let ctx = Arc::clone(&self.ctx);
         let slots = &ctx.vehicle_slots;
         if slots.is_empty() {
             return false;
         }
         let total_w: u32 = VEHICLES.iter().map(|b| b.weight).sum();
-        let cands = self.candidates(slots, min_m);
+        let cands = self.candidates(slots, min_m, hidden);
         if cands.is_empty() {
             return false;
         }
@@ -840,13 +868,13 @@ impl World {
         false
     }
 
-    fn spawn_walker(&mut self, min_m: f64) -> bool {
+    fn spawn_walker(&mut self, min_m: f64, hidden: bool) -> bool {
         let ctx = Arc::clone(&self.ctx);
         let slots = &ctx.sidewalk_slots.slots;
         if slots.is_empty() {
             return false;
         }
-        let cands = self.candidates(slots, min_m);
+        let cands = self.candidates(slots, min_m, hidden);
         if cands.is_empty() {
             return false;
         }
@@ -882,13 +910,13 @@ impl World {
         self.vehicles
             .retain(|v| v.script.is_some() || !far(v.pose[0], v.pose[1]));
         for _ in self.vehicles.len()..before {
-            self.spawn_vehicle(0.5 * r);
+            self.spawn_vehicle(0.5 * r, true);
         }
-        while self.background_count() < self.cfg.vehicles && self.spawn_vehicle(0.5 * r) {}
+        while self.background_count() < self.cfg.vehicles && self.spawn_vehicle(0.5 * r, true) {}
         let before = self.walkers.len();
         self.walkers.retain(|w| !far(w.pose[0], w.pose[1]));
         for _ in self.walkers.len()..before {
-            self.spawn_walker(0.4 * r);
+            self.spawn_walker(0.4 * r, true);
         }
     }
 
@@ -1040,5 +1068,24 @@ impl World {
 
     fn background_count(&self) -> usize {
         self.vehicles.iter().filter(|v| v.script.is_none()).count()
+    }
+}
+
+/// The ego's view as a box in its frame (see `VIEW_AHEAD_M`).
+#[derive(Clone, Copy, Debug)]
+struct ViewBox {
+    x: f64,
+    y: f64,
+    c: f64,
+    s: f64,
+}
+
+impl ViewBox {
+    fn contains(&self, x: f64, y: f64) -> bool {
+        let (dx, dy) = (x - self.x, y - self.y);
+        let fwd = self.c * dx + self.s * dy;
+        let right = -self.s * dx + self.c * dy;
+        (-(VIEW_BEHIND_M + VIEW_MARGIN_M)..=VIEW_AHEAD_M + VIEW_MARGIN_M).contains(&fwd)
+            && right.abs() <= VIEW_SIDE_M + VIEW_MARGIN_M
     }
 }

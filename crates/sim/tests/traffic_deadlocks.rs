@@ -81,11 +81,15 @@ fn run_until(w: &mut World, t_s: f64) -> usize {
 }
 
 #[test]
-fn a_car_held_by_a_standing_ego_across_its_lane_gives_up_and_respawns() {
+fn a_car_held_by_a_standing_ego_across_its_lane_stays_in_view_until_the_traffic_manager_removes_it()
+{
     // The gridlock of collected routes 5, 8 and 14: the ego stands across a lane (inside a
     // junction, or half in the lane while merging), not along it, so the car on that lane
     // does not queue behind it but would drive into it and holds; the ego waits for the car
-    // in its way. Before the fix the car stood there for good.
+    // in its way. Session 3 made such a car give up after 10 s and respawn elsewhere: it
+    // vanished a few metres in front of the ego. Now it stays while in the ego's view (no
+    // actor pops out of the agent's BEV) until CARLA's Traffic Manager rule removes it,
+    // idle 90 s, as CARLA removes a stuck vehicle wherever it is.
     let ctx = common::town("Town01");
     let lane = long_lanes(&ctx, 1)[0];
     let mut w = World::new(
@@ -98,13 +102,22 @@ fn a_car_held_by_a_standing_ego_across_its_lane_gives_up_and_respawns() {
     let v = w.vehicle(car).expect("still there after 8 s");
     assert_eq!(v.reason, Reason::Ego, "the scene is the mutual block");
     assert!(v.speed_mps < 0.1);
-    collisions += run_until(&mut w, 30.0);
+    collisions += run_until(&mut w, 60.0);
+    let v = w
+        .vehicle(car)
+        .expect("the held car vanished in front of the ego");
+    assert_eq!(v.reason, Reason::Ego);
+    collisions += run_until(&mut w, 100.0);
     assert!(
         w.vehicle(car).is_none(),
-        "the car held by the ego still stands there after 30 s"
+        "the Traffic Manager did not remove the car idle for 90 s"
     );
     assert_eq!(collisions, 0, "the car never touched the ego");
     assert_eq!(w.vehicles().len(), 1, "it was respawned elsewhere");
+    assert!(
+        !w.in_ego_view(w.vehicles()[0].pose[0], w.vehicles()[0].pose[1]),
+        "respawned out of the ego's view"
+    );
 }
 
 #[test]
