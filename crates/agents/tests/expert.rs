@@ -338,20 +338,22 @@ fn follows_a_slower_leader_at_a_safe_gap() {
         motion: Motion::Along {
             path: full.clone(),
             s0: 30.0,
-            speed: 3.0,
+            speed: 5.0,
             lateral: 0.0,
             t0: 0.0,
         },
     };
+    // 5 m/s is 60 % of Town01's limit: followed, not passed (slower movers are passed).
     let ticks = drive(&ctx, &route, std::slice::from_ref(&leader), 30.0, 0.0);
     no_hits(&ticks);
+    assert!(!ticks.iter().any(|t| t.passing), "passed the leader");
     let min_gap = ticks
         .iter()
-        .map(|t| 30.0 + 3.0 * t.t - t.s - 2.0 * CAR[0])
+        .map(|t| 30.0 + 5.0 * t.t - t.s - 2.0 * CAR[0])
         .fold(f64::INFINITY, f64::min);
     assert!(min_gap > 2.5, "bumper gap {min_gap}");
     let end = ticks.last().unwrap();
-    assert!((end.speed - 3.0).abs() < 0.5, "matches the leader: {end:?}");
+    assert!((end.speed - 5.0).abs() < 0.5, "matches the leader: {end:?}");
     assert!(matches!(end.limited_by, Some(Why::Leader(7))));
 }
 
@@ -501,6 +503,96 @@ fn leaves_a_parking_spot_after_the_approaching_car() {
     let end = ticks.last().unwrap();
     assert!(end.s > 60.0 && end.l.abs() < 0.3, "{end:?}");
     assert!(full.length() > 100.0);
+}
+
+/// A bicycle riding at `speed` near the right edge of the ego's lane from station `at`.
+fn bicycle_ahead(full: &LocalPath, at: f64, speed: f64, w: f64) -> Scripted {
+    Scripted {
+        id: 15,
+        type_id: "vehicle.bh.crossbike",
+        extent: [0.74, 0.43, 0.55],
+        motion: Motion::Along {
+            path: full.clone(),
+            s0: at,
+            speed,
+            lateral: 0.25 * w,
+            t0: 0.0,
+        },
+    }
+}
+
+#[test]
+fn passes_a_slow_bicycle_through_the_opposite_lane_and_returns() {
+    let ctx = town01();
+    let lane = long_lane(&ctx, 200.0, true);
+    let route = route_along(&ctx, &[lane], 5.0, 200.0);
+    let full = LocalPath::from_route(&route, f64::INFINITY);
+    let w = route[0].waypoint.lane_width;
+    let bike = bicycle_ahead(&full, 35.0, 2.5, w);
+    let ticks = drive(&ctx, &route, &[bike], 45.0, 0.0);
+    no_hits(&ticks);
+    assert!(ticks.iter().any(|t| t.passing), "never passed");
+    // Following it, the ego would be behind the bicycle (35 + 2.5 t) all along.
+    let at20 = ticks.iter().find(|t| t.t >= 20.0).expect("20 s driven");
+    assert!(
+        at20.s > 35.0 + 2.5 * at20.t + 5.0,
+        "still behind the bicycle: {at20:?}"
+    );
+    let beside = ticks
+        .iter()
+        .find(|t| (t.s - (35.0 + 2.5 * t.t)).abs() < 1.0)
+        .expect("beside the bicycle once");
+    assert!(
+        beside.l < -1.0,
+        "beside the bicycle, shifted left: {beside:?}"
+    );
+    let end = ticks.last().unwrap();
+    assert!(
+        end.s > 180.0 && end.l.abs() < 0.3 && !end.passing,
+        "back in lane at the end: {end:?}"
+    );
+}
+
+#[test]
+fn waits_for_oncoming_traffic_before_passing_a_slow_bicycle() {
+    let ctx = town01();
+    let lane = long_lane(&ctx, 200.0, true);
+    let route = route_along(&ctx, &[lane], 5.0, 200.0);
+    let full = LocalPath::from_route(&route, f64::INFINITY);
+    let w = route[0].waypoint.lane_width;
+    let bike = bicycle_ahead(&full, 35.0, 2.5, w);
+    // Oncoming from station 150 at 8 m/s: it meets the ego while the ego is behind the
+    // bicycle, too soon for a pass before it.
+    let oncoming = Scripted {
+        id: 16,
+        type_id: "vehicle.audi.a2",
+        extent: CAR,
+        motion: Motion::Along {
+            path: full.clone(),
+            s0: 150.0,
+            speed: -8.0,
+            lateral: -w,
+            t0: 0.0,
+        },
+    };
+    let ticks = drive(&ctx, &route, &[bike, oncoming], 45.0, 0.0);
+    no_hits(&ticks);
+    let first_pass = ticks.iter().find(|t| t.passing).expect("passed at last");
+    let meet = ticks
+        .iter()
+        .find(|t| 150.0 - 8.0 * t.t <= t.s)
+        .expect("they met");
+    assert!(
+        first_pass.t > meet.t - 1.0,
+        "pulled out at {} before the oncoming car went by at {}",
+        first_pass.t,
+        meet.t
+    );
+    let end = ticks.last().unwrap();
+    assert!(
+        end.s > 35.0 + 2.5 * end.t + 5.0,
+        "still behind the bicycle: {end:?}"
+    );
 }
 
 #[test]

@@ -20,7 +20,7 @@ pub mod predict;
 pub mod signals;
 
 use hazards::{EgoOnPath, Stop, Why, COMFORT_DECEL};
-use maneuver::{Lateral, PASS_SPEED_MPS};
+use maneuver::Lateral;
 use path::LocalPath;
 use predict::{Track, MOVING_MPS};
 use priboot_routes::RoutePoint;
@@ -43,6 +43,10 @@ const MAX_ACCEL: f64 = 3.0;
 const SPEED_GAIN: f64 = 1.5;
 /// An actor standing this long in the lane counts as an obstacle to pass, seconds.
 const BLOCKER_STILL_S: f64 = 2.0;
+/// Followed this long, a slow mover (see `maneuver::SLOW_SHARE`) is passed: a bicycle, a
+/// car (which may be about to turn or park), seconds.
+const SLOW_BIKE_S: f64 = 3.0;
+const SLOW_CAR_S: f64 = 6.0;
 /// Stopped this long, the ego creeps past standing actors it does not touch, seconds.
 const CREEP_AFTER_S: f64 = 8.0;
 /// An emergency vehicle standing this long is not coming: stop making room for it, s.
@@ -53,6 +57,12 @@ const BACK_OFF_AFTER_S: f64 = 12.0;
 /// How far the ego backs off, metres, and how often per blocking actor.
 const BACK_OFF_M: f64 = 3.0;
 const BACK_OFF_MAX: u32 = 2;
+
+/// `PRIBOOT_EXPERT_DEBUG` set: the expert prints its decision twice a second (stderr).
+pub(crate) fn debug_on() -> bool {
+    static ON: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *ON.get_or_init(|| std::env::var_os("PRIBOOT_EXPERT_DEBUG").is_some())
+}
 
 /// What the expert decided last tick (for tests and debugging).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -75,6 +85,8 @@ pub struct Expert {
     stop_signs: signals::StopSignMemory,
     /// Game time since which each actor has been standing.
     still_since: BTreeMap<u64, f64>,
+    /// Game time since which each actor has been moving slower than a mover worth passing.
+    slow_since: BTreeMap<u64, f64>,
     /// Backing off now: where it started (x, y) and when.
     back_off: Option<([f64; 2], f64)>,
     /// Back-offs done per blocking actor.
@@ -126,6 +138,26 @@ fn about_to_hit(tracks: &[Track], ego: [f64; 3], v: f64, hl: f64, hw: f64) -> Op
                 && Obb::new(t.x, t.y, t.yaw.to_degrees(), t.hx, t.hy).overlaps(&sweep)
         })
         .map(|t| t.id)
+}
+
+/// The movers being passed that are off the shifted corridor now: the hazard scan leaves
+/// them out (their predicted paths stay in the lane the ego has left, and cross the
+/// corridor's return ramp behind the ego).
+fn passed_aside<'a>(
+    lateral: &Lateral,
+    path: &'a LocalPath,
+    ego: &'a EgoOnPath,
+    offset: &'a offset::Offset,
+) -> impl Fn(&Track) -> bool + 'a {
+    let ids = match lateral {
+        Lateral::Pass(p) if p.moving() => p.ids(),
+        _ => Vec::new(),
+    };
+    move |t: &Track| {
+        ids.contains(&t.id)
+            && hazards::on_path(path, t.x, t.y, t.yaw, t.hx, t.hy)
+                .is_none_or(|b| hazards::clearance(&b, ego, offset) >= hazards::margin(t.class))
+    }
 }
 
 /// Is the strip `d` metres behind the ego's rear bumper free of every track?
@@ -191,14 +223,23 @@ impl Agent for Expert {
         let now = obs.time_s;
         self.still_since
             .retain(|id, _| tracks.iter().any(|t| t.id == *id));
+        self.slow_since
+            .retain(|id, _| tracks.iter().any(|t| t.id == *id));
+        let slow_cap = (maneuver::SLOW_SHARE * v_limit).min(maneuver::SLOW_MAX_MPS);
         for t in &tracks {
             if t.speed() < MOVING_MPS {
                 self.still_since.entry(t.id).or_insert(now);
             } else {
                 self.still_since.remove(&t.id);
             }
+            if t.speed() < slow_cap {
+                self.slow_since.entry(t.id).or_insert(now);
+            } else {
+                self.slow_since.remove(&t.id);
+            }
         }
 
+        let mut dbg_note = String::new();
         // Lateral plan.
         let ctx = maneuver::Ctx {
             path: &path,
@@ -222,6 +263,13 @@ impl Agent for Expert {
                 offset = self.lateral.offset(&ctx, now);
             }
         }
+        // A moving pass not yet beside the group is given up when traffic turns up.
+        if let Lateral::Pass(p) = &self.lateral {
+            if maneuver::moving_pass_unsafe(&ctx, p) {
+                self.lateral = Lateral::Return;
+                offset = self.lateral.offset(&ctx, now);
+            }
+        }
         if !matches!(self.lateral, Lateral::Aside { .. } | Lateral::Pass(_)) {
             if let Some(ev) = maneuver::emergency_behind(&ctx, &offset) {
                 let shift = maneuver::aside_shift(&ctx, ev);
@@ -234,8 +282,8 @@ impl Agent for Expert {
             }
         }
 
-        // Longitudinal constraints.
-        let none = |_: &Track| false;
+        // Longitudinal constraints (the movers being passed only where they are in the
+        // shifted corridor now).
         let mut haz = hazards::scan(
             &path,
             &ego,
@@ -243,7 +291,7 @@ impl Agent for Expert {
             &tracks,
             world.graph(),
             world.signals(),
-            &none,
+            &passed_aside(&self.lateral, &path, &ego, &offset),
         );
         let mut stops = signals::signal_stops(
             &path,
@@ -264,19 +312,52 @@ impl Agent for Expert {
                     .still_since
                     .get(&t.id)
                     .is_some_and(|&t0| now - t0 >= BLOCKER_STILL_S);
+                // A slow mover in the lane (a bicycle, slow traffic alone), followed a
+                // while: passed like a standing obstacle, over a longer stretch.
+                let v_along = maneuver::along_speed(&path, t);
+                let heading_along = path
+                    .project(t.x, t.y)
+                    .is_some_and(|p| path::wrap_pi(t.yaw - p.yaw).abs() < 0.5);
+                let slow_for = if t.class == ActorClass::Vehicle {
+                    SLOW_CAR_S
+                } else {
+                    SLOW_BIKE_S
+                };
+                let slow_mover = t.is_vehicle_like()
+                    && t.speed() >= MOVING_MPS
+                    && v_along > 0.0
+                    && heading_along
+                    && self
+                        .slow_since
+                        .get(&t.id)
+                        .is_some_and(|&t0| now - t0 >= slow_for);
+                // Room a moving group needs beyond the gap: it moves on meanwhile.
+                let extra = if slow_mover { 8.0 * v_along } else { 0.0 };
                 let blocker = t.class != priboot_snapshot::ActorClass::Pedestrian
-                    && t.speed() < MOVING_MPS
-                    && (t.is_static_prop() || still)
+                    && ((t.speed() < MOVING_MPS && (t.is_static_prop() || still)) || slow_mover)
                     && gap < 35.0
                     // Pulling out needs room, unless the ego stands (it then steers out
                     // at walking pace, the corridor check keeping it clear).
                     && (gap > 4.0 || (v < 0.5 && gap > 1.5))
                     && stops.is_empty()
-                    // Not at the end of the route (nothing to pass to).
-                    && path.route_end_s.is_none_or(|end| end - ego.front() > gap + 25.0)
+                    // Not where the route ends before the obstacle does (nothing to
+                    // pass to).
+                    && path
+                        .route_end_s
+                        .is_none_or(|end| end - ego.front() > gap + 2.0 * t.hx + 1.0)
                     && !path.pts.iter().any(|p| {
-                        p.in_junction && p.s > ego.front() && p.s < ego.front() + gap + 20.0
+                        p.in_junction
+                            && p.s > ego.front()
+                            && p.s < ego.front() + gap + 20.0 + extra
                     });
+                if debug_on() {
+                    dbg_note = format!(
+                        "leader {} {:?} gap {gap:.1} v {v_along:.1} slow {slow_mover} blocker {blocker} stops {}",
+                        t.id,
+                        t.class,
+                        stops.len()
+                    );
+                }
                 if blocker {
                     let ctx = maneuver::Ctx {
                         path: &path,
@@ -297,7 +378,7 @@ impl Agent for Expert {
                             &tracks,
                             world.graph(),
                             world.signals(),
-                            &none,
+                            &passed_aside(&self.lateral, &path, &ego, &offset),
                         );
                     } else {
                         // Wait far enough back to have room to pull out later.
@@ -370,8 +451,8 @@ impl Agent for Expert {
 
         // Target speed and acceleration.
         let mut v_target = v_curve;
-        if matches!(self.lateral, Lateral::Pass(_)) {
-            v_target = v_target.min(PASS_SPEED_MPS);
+        if let Lateral::Pass(p) = &self.lateral {
+            v_target = v_target.min(p.speed_cap());
         }
         if matches!(self.lateral, Lateral::Aside { .. }) && offset.at(ego.s + 5.0) > 0.0 {
             // Hugging the lane edge: slow, so the emergency vehicle gets by.
@@ -473,6 +554,22 @@ impl Agent for Expert {
             aside: matches!(self.lateral, Lateral::Aside { .. }),
             backing: false,
         };
+        if debug_on() && (now * 20.0).round() as i64 % 10 == 0 {
+            eprintln!(
+                "expert t {now:.1} at ({:.1}, {:.1}) s {:.1} l {:.2} v {v:.1} target {v_target:.1} by {limited_by:?} lat {} {dbg_note}",
+                e.x,
+                e.y,
+                ego.s,
+                ego.l,
+                match &self.lateral {
+                    Lateral::Lane => "lane",
+                    Lateral::Pass(p) if p.moving() => "pass-moving",
+                    Lateral::Pass(_) => "pass",
+                    Lateral::Aside { .. } => "aside",
+                    Lateral::Return => "return",
+                }
+            );
+        }
         Control {
             throttle,
             steer,
