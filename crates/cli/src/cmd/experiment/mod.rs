@@ -36,6 +36,43 @@ pub enum Experiment {
     /// The paper's experiment: demonstrations, PRIBOOT and its ablations trained, all agents
     /// evaluated in held-out towns, report with the tables and figures (resumable).
     Paper(PaperArgs),
+    /// Drives a trained PRIBOOT checkpoint over a route file, like `priboot eval` does for
+    /// the simulator-only agents (torch build): the results JSON for `priboot score`.
+    Drive(DriveArgs),
+}
+
+#[derive(Args)]
+pub struct DriveArgs {
+    /// Checkpoint directory (e.g. a training run's best/)
+    #[arg(long)]
+    pub checkpoint: PathBuf,
+    /// Route file (Leaderboard XML)
+    #[arg(long)]
+    pub routes: PathBuf,
+    /// Folder holding <Town>.xodr for the routes' towns
+    #[arg(long)]
+    pub maps: PathBuf,
+    /// Results JSON to write (kept and continued if it exists)
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Background vehicles kept around the ego (as `priboot eval`)
+    #[arg(long, default_value_t = priboot_sim::WorldConfig::default().vehicles)]
+    pub vehicles: usize,
+    /// Pedestrians kept around the ego (as `priboot eval`)
+    #[arg(long, default_value_t = priboot_sim::WorldConfig::default().walkers)]
+    pub walkers: usize,
+    /// Base seed of the worlds (each route's seed derives from it and the route id)
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// cpu, cuda, cuda:N or auto
+    #[arg(long, default_value = "cpu")]
+    pub device: String,
+    /// libtorch threads
+    #[arg(long, default_value_t = 2)]
+    pub threads: i32,
+    /// Write per-route trajectory plots (<route_id>.png) here
+    #[arg(long, value_name = "DIR")]
+    pub replay: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -76,7 +113,35 @@ pub struct PaperArgs {
 pub fn run(a: ExperimentArgs) -> anyhow::Result<()> {
     match a.what {
         Experiment::Paper(p) => run_paper(p),
+        Experiment::Drive(d) => drive(d),
     }
+}
+
+#[cfg(feature = "torch")]
+fn drive(d: DriveArgs) -> anyhow::Result<()> {
+    if d.threads < 1 {
+        bail!("--threads must be at least 1");
+    }
+    priboot_model::set_threads(d.threads);
+    networks::evaluate(
+        &d.checkpoint,
+        &d.device,
+        &d.routes,
+        &d.maps,
+        &d.output,
+        d.vehicles,
+        d.walkers,
+        d.seed,
+        d.replay.as_deref(),
+    )
+}
+
+#[cfg(not(feature = "torch"))]
+fn drive(_d: DriveArgs) -> anyhow::Result<()> {
+    bail!(
+        "`priboot experiment drive` needs the torch build: `source <(scripts/setup_torch.sh --env)` \
+         and `cargo build --release -p priboot-cli --features torch`"
+    )
 }
 
 /// Parses `argv` as a subcommand's arguments, so each step runs with exactly the options
@@ -570,6 +635,7 @@ fn evaluate_network(
                 plan.vehicles,
                 plan.walkers,
                 a.seed,
+                None,
             )
         })?;
     }

@@ -16,7 +16,8 @@ pub fn load(checkpoint: &Path, device: &str, threads: i32) -> anyhow::Result<Tor
 }
 
 /// Drives `routes` with the PRIBOOT agent on `checkpoint` (one route at a time: the network
-/// takes the cores), writes the Leaderboard results JSON to `output`, resuming it if present.
+/// takes the cores), writes the Leaderboard results JSON to `output`, resuming it if present;
+/// per-route trajectory plots into `replay` when given.
 #[allow(clippy::too_many_arguments)]
 pub fn evaluate(
     checkpoint: &Path,
@@ -27,6 +28,7 @@ pub fn evaluate(
     vehicles: usize,
     walkers: usize,
     seed: u64,
+    replay: Option<&Path>,
 ) -> anyhow::Result<()> {
     let dev = priboot_model::parse_device(device)?;
     // Checked once here, so the factory below only fails on a file changed meanwhile.
@@ -51,7 +53,7 @@ pub fn evaluate(
         },
         output: output.to_path_buf(),
         resume: output.exists(),
-        replay_dir: None,
+        replay_dir: replay.map(Path::to_path_buf),
         replay_gif: false,
         log_dir: None,
     };
