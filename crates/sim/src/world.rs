@@ -837,7 +837,11 @@ impl World {
         if slots.is_empty() {
             return false;
         }
-        let total_w: u32 = VEHICLES.iter().map(|b| b.weight).sum();
+        let total_w: u32 = VEHICLES
+            .iter()
+            .filter(|b| is_background_blueprint(b.type_id))
+            .map(|b| b.weight)
+            .sum();
         let cands = self.candidates(slots, min_m, hidden);
         if cands.is_empty() {
             return false;
@@ -853,7 +857,11 @@ impl World {
             }
             let mut pick = self.rng.gen_range(0..total_w);
             let mut bp = 0;
-            for (i, b) in VEHICLES.iter().enumerate() {
+            for (i, b) in VEHICLES
+                .iter()
+                .enumerate()
+                .filter(|(_, b)| is_background_blueprint(b.type_id))
+            {
                 if pick < b.weight {
                     bp = i;
                     break;
@@ -1069,6 +1077,22 @@ impl World {
     fn background_count(&self) -> usize {
         self.vehicles.iter().filter(|v| v.script.is_none()).count()
     }
+}
+
+/// Blueprints the Leaderboard 2.0 BackgroundActivity spawns: its attribute filter asks for
+/// CARLA's `base_type` "car" with no `special_type` (so no vans, trucks, buses, bicycles,
+/// motorbikes or emergency vehicles; those appear only in scenarios). Its `has_lights`
+/// condition is not applied (not modelled per blueprint here).
+pub fn is_background_blueprint(type_id: &str) -> bool {
+    const CARS: [&str; 6] = [
+        "vehicle.tesla.model3",
+        "vehicle.audi.a2",
+        "vehicle.toyota.prius",
+        "vehicle.nissan.patrol_2021",
+        "vehicle.mercedes.coupe_2020",
+        "vehicle.lincoln.mkz_2020",
+    ];
+    CARS.contains(&type_id)
 }
 
 /// The ego's view as a box in its frame (see `VIEW_AHEAD_M`).
