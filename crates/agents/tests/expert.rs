@@ -358,6 +358,36 @@ fn follows_a_slower_leader_at_a_safe_gap() {
 }
 
 #[test]
+fn follows_a_car_that_starts_slowly_from_a_queue_at_the_usual_gap() {
+    let ctx = town01();
+    let lane = long_lane(&ctx, 200.0, true);
+    let route = route_along(&ctx, &[lane], 5.0, 200.0);
+    let full = LocalPath::from_route(&route, f64::INFINITY);
+    // Stands 1.5 s (too short to be passed as a standing obstacle), then drives off at
+    // 3 m/s: a slow car the ego may not pass (two-way road), so it follows.
+    let leader = Scripted {
+        id: 8,
+        type_id: "vehicle.audi.a2",
+        extent: CAR,
+        motion: Motion::Along {
+            path: full.clone(),
+            s0: 20.0,
+            speed: 3.0,
+            lateral: 0.0,
+            t0: 1.5,
+        },
+    };
+    let ticks = drive(&ctx, &route, std::slice::from_ref(&leader), 28.0, 0.0);
+    no_hits(&ticks);
+    assert!(!ticks.iter().any(|t| t.passing), "passed the car");
+    let end = ticks.last().unwrap();
+    let gap = 20.0 + 3.0 * (end.t - 1.5) - end.s - 2.0 * CAR[0];
+    // Following: 3 m + 1 s of headway; holding back for a pass it cannot make: 7 m + 1 s.
+    assert!(gap > 2.5 && gap < 8.0, "bumper gap {gap} at {end:?}");
+    assert!((end.speed - 3.0).abs() < 0.5, "matches the leader: {end:?}");
+}
+
+#[test]
 fn stops_for_a_pedestrian_crossing_then_goes_on() {
     let ctx = town01();
     let lane = long_lane(&ctx, 200.0, true);

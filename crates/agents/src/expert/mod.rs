@@ -232,7 +232,8 @@ impl Agent for Expert {
             } else {
                 self.still_since.remove(&t.id);
             }
-            if t.speed() < slow_cap {
+            // Slow while moving: a car starting from a queue is not a slow mover.
+            if t.speed() >= MOVING_MPS && t.speed() < slow_cap {
                 self.slow_since.entry(t.id).or_insert(now);
             } else {
                 self.slow_since.remove(&t.id);
@@ -380,8 +381,9 @@ impl Agent for Expert {
                             world.signals(),
                             &passed_aside(&self.lateral, &path, &ego, &offset),
                         );
-                    } else {
-                        // Wait far enough back to have room to pull out later.
+                    } else if !slow_mover {
+                        // Wait far enough back to have room to pull out later (a mover is
+                        // followed as usual).
                         for s in haz.stops.iter_mut() {
                             if s.why == Why::Leader(t.id) {
                                 s.s0 = s.s0.max(7.0);
