@@ -905,8 +905,9 @@ fn every_type_is_claimed_and_bad_parameters_are_errors() {
 /// The Autopilot (CARLA's BasicAgent) on the real Bench2Drive left turns into a flow and
 /// highway merges (four world seeds each): it only brakes for vehicles in its own lane
 /// ahead, so now and then it turns or merges into a flow car instead of waiting for a gap;
-/// that collision (and, on Town06 26394 seed 0, the 240 s ScenarioTimeout of the stalled
-/// merge that follows) is what the route score pays for.
+/// that collision is what the route score pays for. (Until flow cars saw vehicles on the
+/// sibling connector of a fork, 5427bae, Town06 26394 seed 0 also stalled after such a
+/// collision into a 240 s ScenarioTimeout; that stall was the world's bug, not the agent's.)
 #[test]
 fn autopilot_turns_across_the_flow_and_is_scored() {
     use priboot_agents::Autopilot;
@@ -961,14 +962,10 @@ fn autopilot_turns_across_the_flow_and_is_scored() {
             rec.scores.score_composed,
         ));
     }
-    // Somewhere it hits the flow or stalls until the timeout, and that costs score.
+    // Somewhere it hits the flow, and that costs score.
     assert!(
         results.iter().any(|&(c, to, s)| c > 0 && !to && s < 100.0),
         "no scored collision: {results:?}"
-    );
-    assert!(
-        results.iter().any(|&(_, to, s)| to && s < 100.0),
-        "no scored scenario timeout: {results:?}"
     );
 }
 
