@@ -1083,16 +1083,9 @@ impl World {
 /// CARLA's `base_type` "car" with no `special_type` (so no vans, trucks, buses, bicycles,
 /// motorbikes or emergency vehicles; those appear only in scenarios). Its `has_lights`
 /// condition is not applied (not modelled per blueprint here).
+/// The cars are the scenarios' `base_type: car` list.
 pub fn is_background_blueprint(type_id: &str) -> bool {
-    const CARS: [&str; 6] = [
-        "vehicle.tesla.model3",
-        "vehicle.audi.a2",
-        "vehicle.toyota.prius",
-        "vehicle.nissan.patrol_2021",
-        "vehicle.mercedes.coupe_2020",
-        "vehicle.lincoln.mkz_2020",
-    ];
-    CARS.contains(&type_id)
+    crate::scenario::support::CARS.contains(&type_id)
 }
 
 /// The ego's view as a box in its frame (see `VIEW_AHEAD_M`).
