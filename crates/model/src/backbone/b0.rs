@@ -1,6 +1,6 @@
 //! torchvision's `efficientnet_b0`, parameter for parameter (`features.*`, `classifier.1`),
 //! so a torchvision state dict loads without renaming.
-use super::folded::{FoldedBackbone, FoldedBlock, FoldedPrefix, FoldedSe};
+use super::folded::{FoldBlock, FoldedBackbone, FoldedBlock, FoldedPrefix, FoldedSe};
 use super::layers::{
     global_pool, stochastic_depth, Act, BnParams, ConvBn, ConvSpec, Layout, Padding,
 };
@@ -132,16 +132,6 @@ impl MbConv {
         }
     }
 
-    fn fold(&self, layout: Layout) -> FoldedBlock {
-        FoldedBlock {
-            expand: self.expand.as_ref().map(|e| e.fold(layout)),
-            depthwise: self.depthwise.fold(layout),
-            se: Some(FoldedSe::new(&self.se.fc1, &self.se.fc2)),
-            project: self.project.fold(layout),
-            residual: self.residual,
-        }
-    }
-
     fn forward_t(&self, x: &Tensor, train: bool) -> Tensor {
         let h = match &self.expand {
             Some(e) => e.forward_t(x, train),
@@ -157,6 +147,18 @@ impl MbConv {
             h
         } else {
             h
+        }
+    }
+}
+
+impl FoldBlock for MbConv {
+    fn fold(&self, layout: Layout) -> FoldedBlock {
+        FoldedBlock {
+            expand: self.expand.as_ref().map(|e| e.fold(layout)),
+            depthwise: self.depthwise.fold(layout),
+            se: Some(FoldedSe::new(&self.se.fc1, &self.se.fc2)),
+            project: self.project.fold(layout),
+            residual: self.residual,
         }
     }
 }
@@ -243,30 +245,19 @@ impl EfficientNetB0 {
 
     /// The eval-mode network with BN folded into the convolutions (inference only).
     pub fn fold(&self, layout: Layout) -> FoldedBackbone {
-        let (fc_w, fc_b) = FoldedBackbone::classifier(&self.classifier);
-        FoldedBackbone {
-            stem: self.stem.fold(layout),
-            blocks: self.blocks.iter().map(|b| b.fold(layout)).collect(),
-            head: self.head.fold(layout),
-            fc_w,
-            fc_b,
+        FoldedBackbone::of(
+            &self.stem,
+            &self.blocks,
+            &self.head,
+            &self.classifier,
             layout,
-        }
+        )
     }
 
     /// Folds the frozen stages (`frozen`) from the weights as they are now, so that
     /// `forward_t` runs them as one detached, BN-folded copy; no-op when nothing is frozen.
     pub fn fold_frozen(&mut self, layout: Layout) {
-        let f = self.frozen;
-        self.prefix = f.stem.then(|| FoldedPrefix {
-            stem: self.stem.fold(layout),
-            blocks: self.blocks[..f.blocks]
-                .iter()
-                .map(|b| b.fold(layout))
-                .collect(),
-            head: f.head.then(|| self.head.fold(layout)),
-            layout,
-        });
+        self.prefix = FoldedPrefix::of(self.frozen, &self.stem, &self.blocks, &self.head, layout);
     }
 
     pub fn forward_t(&self, x: &Tensor, train: bool) -> Tensor {

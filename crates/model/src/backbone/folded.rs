@@ -2,7 +2,8 @@
 //! convolution, detached copies of the weights (no autograd state), optionally laid out
 //! channels-last. Same arithmetic as the eval-mode `forward_t(x, false)` up to float
 //! rounding (the fold reorders one multiply-add per output).
-use super::layers::{FoldedConv, Layout};
+use super::layers::{ConvBn, FoldedConv, Layout};
+use super::Frozen;
 use tch::nn;
 use tch::Tensor;
 
@@ -83,7 +84,32 @@ pub struct FoldedBackbone {
     pub(crate) layout: Layout,
 }
 
+/// A backbone block that folds into a [`FoldedBlock`] (B0's MBConv, Lite0's block), so that
+/// both backbones fold through the same two functions below.
+pub(crate) trait FoldBlock {
+    fn fold(&self, layout: Layout) -> FoldedBlock;
+}
+
 impl FoldedBackbone {
+    /// The eval-mode network with BN folded into the convolutions (inference only).
+    pub(crate) fn of<B: FoldBlock>(
+        stem: &ConvBn,
+        blocks: &[B],
+        head: &ConvBn,
+        fc: &nn::Linear,
+        layout: Layout,
+    ) -> Self {
+        let (fc_w, fc_b) = FoldedBackbone::classifier(fc);
+        FoldedBackbone {
+            stem: stem.fold(layout),
+            blocks: blocks.iter().map(|b| b.fold(layout)).collect(),
+            head: head.fold(layout),
+            fc_w,
+            fc_b,
+            layout,
+        }
+    }
+
     /// The classifier's weights, detached.
     pub(crate) fn classifier(fc: &nn::Linear) -> (Tensor, Tensor) {
         tch::no_grad(|| {
@@ -129,6 +155,26 @@ pub(crate) struct FoldedPrefix {
 }
 
 impl FoldedPrefix {
+    /// The frozen stages (`frozen`) folded from the weights as they are now; `None` when
+    /// nothing is frozen.
+    pub(crate) fn of<B: FoldBlock>(
+        frozen: Frozen,
+        stem: &ConvBn,
+        blocks: &[B],
+        head: &ConvBn,
+        layout: Layout,
+    ) -> Option<Self> {
+        frozen.stem.then(|| FoldedPrefix {
+            stem: stem.fold(layout),
+            blocks: blocks[..frozen.blocks]
+                .iter()
+                .map(|b| b.fold(layout))
+                .collect(),
+            head: frozen.head.then(|| head.fold(layout)),
+            layout,
+        })
+    }
+
     /// [N, C, H, W] images → the activations after the prefix, contiguous NCHW (what the
     /// trainable layers after it expect), without autograd.
     pub(crate) fn forward(&self, x: &Tensor) -> Tensor {
