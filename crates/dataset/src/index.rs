@@ -78,6 +78,9 @@ pub struct LogIndex {
     pub skipped: Skipped,
     /// Recorded event kinds (`collision`, ...) and how often.
     pub events: BTreeMap<String, u64>,
+    /// Scenarios that started (`scenario_start` events), by scenario type, counted in the
+    /// same pass so that summaries need not decode the log again.
+    pub scenario_starts: BTreeMap<String, u64>,
     /// The damage that ended reading early, when the log was opened with
     /// `keep_damaged` (the frames before it are indexed and usable).
     pub damage: Option<String>,
@@ -177,6 +180,7 @@ pub fn index_log(path: &Path, keep_damaged: bool) -> Result<LogIndex> {
     let mut frames: Vec<FrameInfo> = Vec::new();
     let mut blocks: Vec<BlockSpan> = Vec::new();
     let mut events = BTreeMap::new();
+    let mut scenario_starts = BTreeMap::new();
     let mut damage = None;
     let mut hint = 0usize;
     loop {
@@ -224,6 +228,10 @@ pub fn index_log(path: &Path, keep_damaged: bool) -> Result<LogIndex> {
         }
         for e in &f.events {
             *events.entry(e.kind.clone()).or_insert(0) += 1;
+            if e.kind == "scenario_start" {
+                let ty = started_type(&e.detail).unwrap_or(&e.detail);
+                *scenario_starts.entry(ty.to_string()).or_insert(0) += 1;
+            }
         }
         frames.push(FrameInfo {
             frame: f.snapshot.frame,
@@ -257,6 +265,7 @@ pub fn index_log(path: &Path, keep_damaged: bool) -> Result<LogIndex> {
         samples,
         skipped,
         events,
+        scenario_starts,
         damage,
         driven_m,
     })
@@ -264,6 +273,13 @@ pub fn index_log(path: &Path, keep_damaged: bool) -> Result<LogIndex> {
 
 /// Frames with four future positions at `step` spacing (frame numbers consecutive up to
 /// the last of them), a speed limit and a target point.
+/// Scenario type from a `scenario_start` event's detail, "name (type)" as the recorder
+/// writes it.
+fn started_type(detail: &str) -> Option<&str> {
+    let open = detail.rfind('(')?;
+    detail[open + 1..].strip_suffix(')')
+}
+
 fn sample_positions(frames: &[FrameInfo], step: usize) -> (Vec<u32>, Skipped) {
     let mut out = Vec::new();
     let mut sk = Skipped::default();
@@ -300,4 +316,20 @@ fn driven_distance(frames: &[FrameInfo], fps: f64) -> f64 {
             }
         })
         .sum()
+}
+
+#[cfg(test)]
+mod started_type_tests {
+    use super::started_type;
+
+    #[test]
+    fn the_type_is_the_last_parenthesised_part() {
+        assert_eq!(started_type("Accident_1 (Accident)"), Some("Accident"));
+        assert_eq!(
+            started_type("Flow (2) (NonSignalizedJunctionLeftTurnEnterFlow)"),
+            Some("NonSignalizedJunctionLeftTurnEnterFlow")
+        );
+        assert_eq!(started_type("no type here"), None);
+        assert_eq!(started_type("open (Accident"), None);
+    }
 }

@@ -85,12 +85,6 @@ fn percent(n: u64, total: u64) -> f64 {
     100.0 * n as f64 / total.max(1) as f64
 }
 
-/// Scenario type from a `scenario_start` event's detail, "name (type)".
-fn started_type(detail: &str) -> Option<&str> {
-    let open = detail.rfind('(')?;
-    detail[open + 1..].strip_suffix(')')
-}
-
 fn info(a: InfoArgs) -> anyhow::Result<()> {
     let opts = OpenOptions {
         keep_damaged: a.keep_damaged,
@@ -141,17 +135,13 @@ fn info(a: InfoArgs) -> anyhow::Result<()> {
             println!("  {t:<36} {n:>6}");
         }
     }
-    // Scenarios that actually started, from the logs' scenario_start events.
+    // Scenarios that actually started, from the logs' scenario_start events (counted by
+    // the index, which has read every frame once already).
     let mut started: BTreeMap<String, u64> = BTreeMap::new();
     if s.events.contains_key("scenario_start") {
         for l in ds.logs() {
-            let mut r = priboot_drivelog::DriveLogReader::open(&l.path)?;
-            for _ in 0..l.frames.len() {
-                let Some(f) = r.next_frame()? else { break };
-                for e in f.events.iter().filter(|e| e.kind == "scenario_start") {
-                    let t = started_type(&e.detail).unwrap_or(&e.detail);
-                    *started.entry(t.to_string()).or_insert(0) += 1;
-                }
+            for (t, n) in &l.scenario_starts {
+                *started.entry(t.clone()).or_insert(0) += n;
             }
         }
         println!("Scenarios started (scenario_start events):");
