@@ -59,18 +59,6 @@ fn held_car(w: &mut World, path: u32, d: f64) -> u64 {
     id
 }
 
-fn ego_spawn(ctx: &MapContext, path: u32, d: f64, yaw_offset_deg: f64) -> priboot_map::Transform {
-    let (pt, yaw, _) = ctx.graph.path(path).pose_at(d, 0);
-    priboot_map::Transform {
-        location: priboot_map::Location::new(pt[0], pt[1], pt[2]),
-        rotation: priboot_map::Rotation {
-            pitch: 0.0,
-            yaw: yaw + yaw_offset_deg,
-            roll: 0.0,
-        },
-    }
-}
-
 /// Steps the world with the ego braked until `t_s`, collecting collision events.
 fn run_until(w: &mut World, t_s: f64) -> usize {
     let mut collisions = 0;
@@ -95,7 +83,7 @@ fn a_car_held_by_a_standing_ego_across_its_lane_stays_in_view_until_the_traffic_
     let mut w = World::new(
         ctx.clone(),
         common::seeded_empty_world(3),
-        ego_spawn(&ctx, lane, 60.0, 80.0),
+        common::pose_on_path(&ctx, lane, 60.0, 80.0),
     );
     let car = background_car(&mut w, lane, 30.0);
     let mut collisions = run_until(&mut w, 8.0);
@@ -133,7 +121,11 @@ fn the_traffic_manager_removes_the_longest_idle_car_after_90_s_one_every_10_s() 
         radius_m: None,
         ..common::seeded_empty_world(4)
     };
-    let mut w = World::new(ctx.clone(), cfg, ego_spawn(&ctx, lanes[0], 5.0, 0.0));
+    let mut w = World::new(
+        ctx.clone(),
+        cfg,
+        common::pose_on_path(&ctx, lanes[0], 5.0, 0.0),
+    );
     w.set_ego_pose(1e5, 1e5, 0.0, 0.0);
     let mut cars = Vec::new();
     for &lane in &lanes {
@@ -173,7 +165,11 @@ fn a_car_at_a_red_light_is_removed_only_after_180_s() {
         radius_m: None,
         ..common::seeded_empty_world(5)
     };
-    let probe = World::new(ctx.clone(), cfg.clone(), ego_spawn(&ctx, 0, 1.0, 0.0));
+    let probe = World::new(
+        ctx.clone(),
+        cfg.clone(),
+        common::pose_on_path(&ctx, 0, 1.0, 0.0),
+    );
     let (li, approach) = probe
         .signals()
         .lights
@@ -182,7 +178,11 @@ fn a_car_at_a_red_light_is_removed_only_after_180_s() {
         .flat_map(|(i, l)| l.approach_paths.iter().map(move |&p| (i, p)))
         .find(|&(_, p)| ctx.graph.path(p).length > 40.0)
         .expect("a light with a 40 m approach");
-    let mut w = World::new(ctx.clone(), cfg, ego_spawn(&ctx, approach, 1.0, 0.0));
+    let mut w = World::new(
+        ctx.clone(),
+        cfg,
+        common::pose_on_path(&ctx, approach, 1.0, 0.0),
+    );
     w.set_ego_pose(1e5, 1e5, 0.0, 0.0);
     w.signals_mut().freeze(li, TrafficLightState::Red);
     let len = ctx.graph.path(approach).length;
@@ -204,7 +204,7 @@ fn a_car_waits_at_the_junction_entry_while_the_ego_drives_across_its_connector()
     let probe = World::new(
         ctx.clone(),
         common::seeded_empty_world(6),
-        ego_spawn(&ctx, 0, 1.0, 0.0),
+        common::pose_on_path(&ctx, 0, 1.0, 0.0),
     );
     // An approach without a stop sign, at least 40 m long, into a connector of 10 m or more.
     let (approach, connector) = (0..g.paths.len() as u32)
@@ -227,7 +227,7 @@ fn a_car_waits_at_the_junction_entry_while_the_ego_drives_across_its_connector()
     let mut w = World::new(
         ctx.clone(),
         common::seeded_empty_world(6),
-        ego_spawn(&ctx, connector, 0.5 * g.path(connector).length, 90.0),
+        common::pose_on_path(&ctx, connector, 0.5 * g.path(connector).length, 90.0),
     );
     if let Some(li) = w.signals().light_of_approach[approach as usize] {
         w.signals_mut()
@@ -283,7 +283,7 @@ fn a_car_behind_a_standing_scenario_vehicle_gives_up_after_20_s() {
         radius_m: None,
         ..common::seeded_empty_world(7)
     };
-    let mut w = World::new(ctx.clone(), cfg, ego_spawn(&ctx, lane, 5.0, 0.0));
+    let mut w = World::new(ctx.clone(), cfg, common::pose_on_path(&ctx, lane, 5.0, 0.0));
     w.set_ego_pose(1e5, 1e5, 0.0, 0.0);
     let bike = w
         .spawn_scenario_vehicle(

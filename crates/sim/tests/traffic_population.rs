@@ -10,26 +10,12 @@ use priboot_sim::follow::lane_follow;
 use priboot_sim::{MapContext, World, WorldConfig};
 use std::collections::BTreeSet;
 
-const CARS: [&str; 6] = [
-    "vehicle.tesla.model3",
-    "vehicle.audi.a2",
-    "vehicle.toyota.prius",
-    "vehicle.nissan.patrol_2021",
-    "vehicle.mercedes.coupe_2020",
-    "vehicle.lincoln.mkz_2020",
-];
+// The `base_type: car` blueprints, the list the scenarios draw their cars from.
+use priboot_sim::scenario::support::CARS;
 
 fn spawn(ctx: &MapContext) -> priboot_map::Transform {
     let (p, d, _, _) = ctx.vehicle_slots[ctx.vehicle_slots.len() / 3];
-    let (pt, yaw, _) = ctx.graph.path(p).pose_at(d, 0);
-    priboot_map::Transform {
-        location: priboot_map::Location::new(pt[0], pt[1], pt[2]),
-        rotation: priboot_map::Rotation {
-            pitch: 0.0,
-            yaw,
-            roll: 0.0,
-        },
-    }
+    common::pose_on_path(ctx, p, d, 0.0)
 }
 
 #[test]

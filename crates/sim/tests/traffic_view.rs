@@ -37,18 +37,6 @@ fn longest_lane(ctx: &MapContext) -> u32 {
         .expect("a lane")
 }
 
-fn spawn_at(ctx: &MapContext, path: u32, d: f64) -> priboot_map::Transform {
-    let (pt, yaw, _) = ctx.graph.path(path).pose_at(d, 0);
-    priboot_map::Transform {
-        location: priboot_map::Location::new(pt[0], pt[1], pt[2]),
-        rotation: priboot_map::Rotation {
-            pitch: 0.0,
-            yaw,
-            roll: 0.0,
-        },
-    }
-}
-
 #[test]
 fn respawned_traffic_never_appears_in_the_ego_view_and_only_stuck_cars_vanish_there() {
     // Before the fix, respawns went 30 m (after a removal) or 60 m (recycling) from the ego,
@@ -60,7 +48,11 @@ fn respawned_traffic_never_appears_in_the_ego_view_and_only_stuck_cars_vanish_th
         seed: 21,
         ..WorldConfig::default()
     };
-    let mut w = World::new(ctx.clone(), cfg, spawn_at(&ctx, lane, 10.0));
+    let mut w = World::new(
+        ctx.clone(),
+        cfg,
+        common::pose_on_path(&ctx, lane, 10.0, 0.0),
+    );
     // Last sighting of each vehicle: in view, and idle seconds (below 0.8 m/s).
     let mut seen: BTreeMap<u64, (bool, f64)> =
         w.vehicles().iter().map(|v| (v.id, (false, 0.0))).collect();
@@ -141,7 +133,11 @@ fn a_car_queued_behind_a_scenario_vehicle_in_view_waits_instead_of_vanishing() {
         radius_m: None,
         ..common::seeded_empty_world(22)
     };
-    let mut w = World::new(ctx.clone(), cfg, spawn_at(&ctx, lane, 30.0));
+    let mut w = World::new(
+        ctx.clone(),
+        cfg,
+        common::pose_on_path(&ctx, lane, 30.0, 0.0),
+    );
     let hold = VehicleScript {
         hold: true,
         ..VehicleScript::new(0)

@@ -113,3 +113,22 @@ pub fn config_at(scenario_type: &str, wp: &Waypoint, params: Vec<Param>) -> Scen
         params,
     )
 }
+
+/// The transform on graph path `path` at `d` metres, turned by `yaw_offset_deg` (an ego or
+/// actor spawn placed on a lane).
+pub fn pose_on_path(
+    ctx: &MapContext,
+    path: u32,
+    d: f64,
+    yaw_offset_deg: f64,
+) -> priboot_map::Transform {
+    let (pt, yaw, _) = ctx.graph.path(path).pose_at(d, 0);
+    priboot_map::Transform {
+        location: Location::new(pt[0], pt[1], pt[2]),
+        rotation: priboot_map::Rotation {
+            pitch: 0.0,
+            yaw: yaw + yaw_offset_deg,
+            roll: 0.0,
+        },
+    }
+}
