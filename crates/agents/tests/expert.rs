@@ -159,6 +159,10 @@ impl Scripted {
 struct Tick {
     t: f64,
     speed: f64,
+    /// Ego centre and heading (degrees), world frame.
+    x: f64,
+    y: f64,
+    yaw_deg: f64,
     /// Ego centre on the route: station, lateral.
     s: f64,
     l: f64,
@@ -178,7 +182,7 @@ fn drive(
     seconds: f64,
     ego_lateral: f64,
 ) -> Vec<Tick> {
-    drive_among(ctx, route, actors, seconds, ego_lateral, &[])
+    drive_among(ctx, route, actors, seconds, ego_lateral, &[], false)
 }
 
 /// How far the ego must get from a giving-way actor (beyond its closest approach) before
@@ -187,7 +191,8 @@ const GIVE_WAY_M: f64 = 2.0;
 
 /// As [`drive`]; the actors listed in `give_way` stand until the ego has backed away from
 /// them by `GIVE_WAY_M` beyond its closest approach, then leave the world (a car that
-/// cannot drive while the ego stands in its way, as the world's traffic does).
+/// cannot drive while the ego stands in its way, as the world's traffic does). With
+/// `green`, every traffic light stays green.
 fn drive_among(
     ctx: &Arc<MapContext>,
     route: &[RoutePoint],
@@ -195,6 +200,7 @@ fn drive_among(
     seconds: f64,
     ego_lateral: f64,
     give_way: &[u64],
+    green: bool,
 ) -> Vec<Tick> {
     let mut closest: Vec<f64> = vec![f64::INFINITY; actors.len()];
     let mut gone: Vec<bool> = vec![false; actors.len()];
@@ -207,6 +213,13 @@ fn drive_among(
     let start = route[0].waypoint.transform;
     let mut world = World::new(Arc::clone(ctx), cfg, start);
     world.clear_traffic();
+    if green {
+        for i in 0..world.signals().lights.len() {
+            world
+                .signals_mut()
+                .freeze(i, priboot_sim::signals::TrafficLightState::Green);
+        }
+    }
     let yaw = start.rotation.yaw.to_radians();
     let l = start.location;
     world.set_ego_pose(
@@ -283,6 +296,9 @@ fn drive_among(
         out.push(Tick {
             t,
             speed: e.speed_mps,
+            x: e.x,
+            y: e.y,
+            yaw_deg: e.yaw_deg,
             s: p.s,
             l: p.l,
             limited_by: expert.last.limited_by,
@@ -758,7 +774,7 @@ fn backs_off_for_a_car_that_waits_nose_to_nose() {
             t0: 0.0,
         },
     };
-    let ticks = drive_among(&ctx, &route, &[car, parked], 60.0, 0.0, &[16]);
+    let ticks = drive_among(&ctx, &route, &[car, parked], 60.0, 0.0, &[16], false);
     no_hits(&ticks);
     let first = ticks.iter().position(|t| t.backing).unwrap_or_else(|| {
         panic!(
@@ -1044,4 +1060,129 @@ fn yields_to_crossing_traffic_after_a_stop_sign() {
     );
     let end = ticks.last().unwrap();
     assert!(end.s > 90.0, "crossed the junction: {end:?}");
+}
+
+/// A loop around a block: a straight lane `a` (at least 30 m) and the lanes that lead from
+/// its end back to its start, the loop shorter than `max_loop` metres and longer than
+/// `min_total` together with `a` (first found, in lane order).
+fn block_loop(ctx: &MapContext, max_loop: f64, min_total: f64) -> Option<(u32, Vec<u32>)> {
+    fn search(
+        ctx: &MapContext,
+        a: u32,
+        at: u32,
+        len: f64,
+        max_loop: f64,
+        chain: &mut Vec<u32>,
+    ) -> bool {
+        if chain.len() > 12 {
+            return false;
+        }
+        for &n in &ctx.graph.path(at).next {
+            if n == a {
+                return true;
+            }
+            let l = ctx.graph.path(n);
+            if l.lane_type != LaneType::DRIVING || len + l.length > max_loop || chain.contains(&n) {
+                continue;
+            }
+            chain.push(n);
+            if search(ctx, a, n, len + l.length, max_loop, chain) {
+                return true;
+            }
+            chain.pop();
+        }
+        false
+    }
+    (0..ctx.graph.paths.len() as u32).find_map(|a| {
+        let l = ctx.graph.path(a);
+        if l.lane_type != LaneType::DRIVING || l.is_junction() || l.length < 30.0 {
+            return None;
+        }
+        let turn = l
+            .seg_yaw_deg
+            .iter()
+            .map(|y| priboot_sim::lanes::angle_diff_deg(*y, l.seg_yaw_deg[0]).abs())
+            .fold(0.0, f64::max);
+        if turn > 2.0 {
+            return None;
+        }
+        let mut chain = Vec::new();
+        let found = search(ctx, a, a, 0.0, max_loop, &mut chain);
+        let loop_len: f64 = chain.iter().map(|&p| ctx.graph.path(p).length).sum();
+        (found && loop_len + l.length > min_total).then_some((a, chain))
+    })
+}
+
+/// Dataset route 12 (Town04) went round a block and back onto the lane it was on: at the
+/// turn into the block the expert's path, cut at its length limit, ended on that lane
+/// behind the ego, the ego's station jumped to the extension of the path's last segment
+/// (175 m on) and the ego drove straight through its turn ("Agent deviated from the
+/// route"). Here the same block of Town04 (the first loop found: road 10, 36 m, and 139 m
+/// round the block): the lane, round the block back onto it, along it again and on.
+#[test]
+fn drives_a_route_that_loops_round_a_block_back_onto_its_lane() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/data/maps/Town04.xodr"
+    );
+    let ctx = Arc::new(MapContext::new(Arc::new(
+        priboot_map::Map::from_file(path).expect("Town04"),
+    )));
+    // The path is 150 m: a loop shorter than that and longer with its lane makes the path
+    // end on the lane behind the ego once the ego is at the turn.
+    let (a, ring) = block_loop(&ctx, 140.0, 170.0).expect("a block loop");
+    let j = straight_on(&ctx, a).expect("a lane on");
+    let exit = ctx.graph.path(j).next[0];
+    let mut lanes = vec![a];
+    lanes.extend(&ring);
+    lanes.extend([a, j, exit]);
+    // From the lane's start, lights green: the ego reaches the turn at about 8 m/s, as
+    // route 12 did. (Whether the ego then stays on the extension line, as in route 12, or
+    // the turn pulls it back after a second, as here, depends on centimetres; the jump
+    // shows as a turn entered far too fast.)
+    let route = route_along(&ctx, &lanes, 0.5, 30.0);
+    let ticks = drive_among(&ctx, &route, &[], 120.0, 0.0, &[], true);
+    // Never off the route (the nearest route segment, looping or not), and round the
+    // whole block: every route point passed within 2 m (the tight corners are cut by up to 1.3 m).
+    let off = ticks.iter().map(|t| t.l.abs()).fold(0.0, f64::max);
+    let worst = ticks
+        .iter()
+        .max_by(|a, b| a.l.abs().total_cmp(&b.l.abs()))
+        .unwrap();
+    assert!(off < 2.0, "left the route by {off:.1} m: {worst:?}");
+    for (i, p) in route.iter().enumerate() {
+        let l = p.location();
+        let d = ticks
+            .iter()
+            .map(|t| (l.x - t.x).hypot(l.y - t.y))
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            d < 2.0,
+            "route point {i} of {} at ({:.1}, {:.1}) missed by {d:.1} m",
+            route.len(),
+            l.x,
+            l.y
+        );
+    }
+    // Through the turns at the curve speed (2.8 m/s^2 planned): lateral acceleration,
+    // speed x yaw rate, over 0.5 s windows.
+    let w = (0.5 / DT_S) as usize;
+    let lat = ticks
+        .windows(w + 1)
+        .map(|k| {
+            let (a, b) = (&k[0], &k[w]);
+            let turn = priboot_sim::lanes::angle_diff_deg(b.yaw_deg, a.yaw_deg).to_radians();
+            0.5 * (a.speed + b.speed) * turn.abs() / (b.t - a.t)
+        })
+        .fold(0.0, f64::max);
+    // (Before the fix: 8.8 m/s^2 at the turn into the block, entered at 9.5 m/s with the
+    // station 175 m on; 3.8 after.)
+    assert!(lat < 5.0, "lateral acceleration {lat:.1} m/s^2");
+    let end = route.last().unwrap().location();
+    let last = ticks.last().unwrap();
+    let d_end = (end.x - last.x).hypot(end.y - last.y);
+    assert!(
+        d_end < 6.0,
+        "did not reach the route end ({d_end:.1} m away): {last:?}"
+    );
 }

@@ -134,7 +134,7 @@ fn span(path: &LocalPath, obstacles: &[Track]) -> Option<(f64, f64, f64, f64)> {
 /// The offset profile of a pass, and the station where it ends.
 fn pass_offset(p: &Pass, path: &LocalPath, ego: &EgoOnPath) -> Option<(Offset, f64)> {
     let (s_a, s_b, _, _) = span(path, &p.obstacles)?;
-    let s_r = path.project(p.ramp_start[0], p.ramp_start[1])?.s;
+    let s_r = path.project_ego(p.ramp_start[0], p.ramp_start[1])?.s;
     let hl = ego.half_length;
     let in_end = (s_a - hl - 1.5).max(s_r + 5.0);
     let out_start = (s_b + hl + 1.5).max(in_end);

@@ -190,7 +190,7 @@ impl Agent for Expert {
         let params = world.ego_params();
         let e = obs.ego;
         let path = LocalPath::from_route(obs.route, PATH_LEN_M);
-        let Some(pr) = path.project(e.x, e.y) else {
+        let Some(pr) = path.project_ego(e.x, e.y) else {
             return Control::brake(1.0);
         };
         if path.is_empty() {

@@ -42,6 +42,11 @@ pub struct LocalPath {
 
 /// The path goes on straight this far beyond the route's end, metres.
 const END_EXTENSION_M: f64 = 15.0;
+/// The ego's station is looked for over the stretch starting this close to the path
+/// start (the route head), metres.
+pub const EGO_WINDOW_M: f64 = 30.0;
+/// Distances this close count as equal when projecting (the earlier station wins), m.
+const TIE_M: f64 = 0.01;
 
 /// `a - b` wrapped to [-pi, pi).
 pub fn wrap_pi(a: f64) -> f64 {
@@ -169,8 +174,26 @@ impl LocalPath {
     }
 
     /// Nearest point on the path to (x, y); points beyond the ends project onto the
-    /// extended end segments.
+    /// extended end segments. Where two stretches of a looping route are equally near
+    /// (within 1 cm), the earlier station wins.
     pub fn project(&self, x: f64, y: f64) -> Option<Projection> {
+        self.project_upto(x, y, f64::INFINITY)
+    }
+
+    /// The ego (or a point it has driven over) on the path: [`LocalPath::project`] over
+    /// the segments that start within `EGO_WINDOW_M` of the path start. The path starts at
+    /// the route head, the first route point the ego has not passed, so the ego is near
+    /// station 0. Where the route loops back to the lane the ego drives (around a block),
+    /// a later stretch may be as near or nearer: the extension of the last segment of a
+    /// path cut at its length limit, on that lane behind the ego, runs right through the
+    /// ego (Town04 dataset route 12: the station jumped 175 m ahead and the ego drove
+    /// straight on through its right turn).
+    pub fn project_ego(&self, x: f64, y: f64) -> Option<Projection> {
+        self.project_upto(x, y, EGO_WINDOW_M)
+    }
+
+    /// Nearest point over the segments that start at or before station `s_max`.
+    fn project_upto(&self, x: f64, y: f64, s_max: f64) -> Option<Projection> {
         let n = self.pts.len();
         if n < 2 {
             return None;
@@ -178,20 +201,24 @@ impl LocalPath {
         let mut best: Option<(f64, Projection)> = None;
         for i in 0..n - 1 {
             let (a, b) = (&self.pts[i], &self.pts[i + 1]);
+            if a.s > s_max {
+                break;
+            }
             let (dx, dy) = (b.x - a.x, b.y - a.y);
             let len2 = (dx * dx + dy * dy).max(1e-12);
+            let len = len2.sqrt();
             let mut t = ((x - a.x) * dx + (y - a.y) * dy) / len2;
             let lo = if i == 0 { f64::NEG_INFINITY } else { 0.0 };
             let hi = if i + 2 == n { f64::INFINITY } else { 1.0 };
             t = t.clamp(lo, hi);
             let (px, py) = (a.x + t * dx, a.y + t * dy);
-            let d2 = (x - px).powi(2) + (y - py).powi(2);
-            if best.as_ref().is_none_or(|(b2, _)| d2 < *b2) {
-                let len = len2.sqrt();
+            let d = (x - px).hypot(y - py);
+            // Strictly nearer by a centimetre: ties go to the earlier station.
+            if best.as_ref().is_none_or(|(bd, _)| d < *bd - TIE_M) {
                 // Left-handed frame: a positive cross product is to the right of travel.
                 let cross = (dx * (y - a.y) - dy * (x - a.x)) / len;
                 best = Some((
-                    d2,
+                    d,
                     Projection {
                         s: a.s + t * len,
                         l: cross,
@@ -275,5 +302,31 @@ mod tests {
         );
         let (xy, _) = p.pose_at(4.0, 2.0);
         assert!((xy[0] - 4.0).abs() < 1e-9 && (xy[1] - 2.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_ego_stays_at_the_start_of_a_path_that_loops_back_through_it() {
+        // East along y = 0.03, round a block, and back east along y = 0 (the lane the
+        // ego is on), the path ending 10 m behind the ego.
+        let mut pts: Vec<[f64; 2]> = (0..=20).map(|i| [i as f64, 0.03]).collect();
+        pts.extend((1..=20).map(|i| [20.0, i as f64]));
+        pts.extend((1..=40).map(|i| [20.0 - i as f64, 20.0]));
+        pts.extend((1..=20).map(|i| [-20.0, 20.0 - i as f64]));
+        pts.extend((1..=10).map(|i| [-20.0 + i as f64, 0.0]));
+        let p = LocalPath::from_points(&pts, 3.5);
+        // The last segment's extension runs through (-0.5, 0): nearer than the start.
+        let far = p.project(-0.5, 0.0).unwrap();
+        assert!(far.s > p.length(), "{far:?}");
+        let q = p.project_ego(-0.5, 0.0).unwrap();
+        assert!(
+            (q.s + 0.5).abs() < 1e-9 && (q.l + 0.03).abs() < 1e-9,
+            "{q:?}"
+        );
+        // Equally near stretches: the earlier station.
+        let mut twice: Vec<[f64; 2]> = (0..=10).map(|i| [i as f64, 0.0]).collect();
+        twice.extend([[10.0, 5.0], [0.0, 5.0], [-1.0, 0.0]]);
+        twice.extend((0..=10).map(|i| [i as f64, 0.0]));
+        let p = LocalPath::from_points(&twice, 3.5);
+        assert!(p.project(4.0, 0.0).unwrap().s < 5.0);
     }
 }
