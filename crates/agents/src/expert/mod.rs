@@ -353,9 +353,12 @@ impl Agent for Expert {
                     });
                 if debug_on() {
                     dbg_note = format!(
-                        "leader {} {:?} gap {gap:.1} v {v_along:.1} slow {slow_mover} blocker {blocker} stops {}",
+                        "leader {} {:?} at ({:.1}, {:.1}) yaw {:.0} gap {gap:.1} v {v_along:.1} slow {slow_mover} blocker {blocker} still {still} stops {}",
                         t.id,
                         t.class,
+                        t.x,
+                        t.y,
+                        t.yaw.to_degrees(),
                         stops.len()
                     );
                 }

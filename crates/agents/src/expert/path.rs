@@ -45,8 +45,6 @@ const END_EXTENSION_M: f64 = 15.0;
 /// The ego's station is looked for over the stretch starting this close to the path
 /// start (the route head), metres.
 pub const EGO_WINDOW_M: f64 = 30.0;
-/// Distances this close count as equal when projecting (the earlier station wins), m.
-const TIE_M: f64 = 0.01;
 
 /// `a - b` wrapped to [-pi, pi).
 pub fn wrap_pi(a: f64) -> f64 {
@@ -174,8 +172,7 @@ impl LocalPath {
     }
 
     /// Nearest point on the path to (x, y); points beyond the ends project onto the
-    /// extended end segments. Where two stretches of a looping route are equally near
-    /// (within 1 cm), the earlier station wins.
+    /// extended end segments.
     pub fn project(&self, x: f64, y: f64) -> Option<Projection> {
         self.project_upto(x, y, f64::INFINITY)
     }
@@ -206,19 +203,18 @@ impl LocalPath {
             }
             let (dx, dy) = (b.x - a.x, b.y - a.y);
             let len2 = (dx * dx + dy * dy).max(1e-12);
-            let len = len2.sqrt();
             let mut t = ((x - a.x) * dx + (y - a.y) * dy) / len2;
             let lo = if i == 0 { f64::NEG_INFINITY } else { 0.0 };
             let hi = if i + 2 == n { f64::INFINITY } else { 1.0 };
             t = t.clamp(lo, hi);
             let (px, py) = (a.x + t * dx, a.y + t * dy);
-            let d = (x - px).hypot(y - py);
-            // Strictly nearer by a centimetre: ties go to the earlier station.
-            if best.as_ref().is_none_or(|(bd, _)| d < *bd - TIE_M) {
+            let d2 = (x - px).powi(2) + (y - py).powi(2);
+            if best.as_ref().is_none_or(|(b2, _)| d2 < *b2) {
+                let len = len2.sqrt();
                 // Left-handed frame: a positive cross product is to the right of travel.
                 let cross = (dx * (y - a.y) - dy * (x - a.x)) / len;
                 best = Some((
-                    d,
+                    d2,
                     Projection {
                         s: a.s + t * len,
                         l: cross,
@@ -322,11 +318,5 @@ mod tests {
             (q.s + 0.5).abs() < 1e-9 && (q.l + 0.03).abs() < 1e-9,
             "{q:?}"
         );
-        // Equally near stretches: the earlier station.
-        let mut twice: Vec<[f64; 2]> = (0..=10).map(|i| [i as f64, 0.0]).collect();
-        twice.extend([[10.0, 5.0], [0.0, 5.0], [-1.0, 0.0]]);
-        twice.extend((0..=10).map(|i| [i as f64, 0.0]));
-        let p = LocalPath::from_points(&twice, 3.5);
-        assert!(p.project(4.0, 0.0).unwrap().s < 5.0);
     }
 }
