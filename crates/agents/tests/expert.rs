@@ -1186,3 +1186,62 @@ fn drives_a_route_that_loops_round_a_block_back_onto_its_lane() {
         "did not reach the route end ({d_end:.1} m away): {last:?}"
     );
 }
+
+/// Town07 route 101 (the validation set of docs/agents.md): a car parked askew in a
+/// tapered parking bay just before a junction stuck its nose into the ego's lane; no pass
+/// is planned that close to a junction, and the ego waited behind it until "Agent got
+/// blocked" at 10 % of the route. Here: a car standing beside the lane, 0.9 m of it inside,
+/// 8 m before a junction the route crosses. The ego nudges by within its lane.
+#[test]
+fn nudges_by_a_car_sticking_into_the_lane_before_a_junction() {
+    let ctx = town01();
+    // The first straight two-way lane of at least 80 m that ends at a junction.
+    let (a, j) = (0..ctx.graph.paths.len() as u32)
+        .filter(|&p| {
+            let l = ctx.graph.path(p);
+            l.lane_type == LaneType::DRIVING && !l.is_junction() && l.length >= 80.0
+        })
+        .find_map(|p| {
+            let j = straight_on(&ctx, p)?;
+            ctx.graph.path(j).is_junction().then_some((p, j))
+        })
+        .expect("an approach");
+    let route = across_junction(&ctx, a, j);
+    let full = LocalPath::from_route(&route, f64::INFINITY);
+    let entry = full
+        .pts
+        .iter()
+        .find(|p| p.in_junction)
+        .map(|p| p.s)
+        .expect("a junction on the route");
+    let half_lane = 0.5 * full.pts[0].lane_width;
+    // Parallel to the lane, its inner side 0.9 m inside the lane, its rear 8 m before
+    // the junction.
+    let car = Scripted {
+        id: 21,
+        type_id: "vehicle.lincoln.mkz_2020",
+        extent: CAR,
+        motion: Motion::Along {
+            path: full.clone(),
+            s0: entry - 8.0 - CAR[0],
+            speed: 0.0,
+            lateral: half_lane - 0.9 + CAR[1],
+            t0: 0.0,
+        },
+    };
+    let ticks = drive_among(&ctx, &route, &[car], 60.0, 0.0, &[], true);
+    no_hits(&ticks);
+    let end = ticks.last().unwrap();
+    assert!(
+        end.s > entry + 20.0,
+        "stuck behind the car (junction at {entry:.1}): {end:?}"
+    );
+    // Within its own lane all along: never more than the lane allows to the left.
+    let ext = priboot_sim::VehicleParams::MKZ_2020.extent;
+    let left = ticks.iter().map(|t| -t.l).fold(0.0, f64::max);
+    assert!(
+        left < half_lane - ext[1],
+        "shifted {left:.2} m, out of the lane"
+    );
+    assert!(ticks.iter().any(|t| t.passing), "no nudge");
+}

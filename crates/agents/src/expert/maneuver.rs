@@ -3,7 +3,7 @@
 //! direction when the gap is safe) and moving aside for an emergency vehicle approaching
 //! from behind.
 
-use super::hazards::{clearance, on_path, EgoOnPath, OnPath};
+use super::hazards::{clearance, margin, on_path, EgoOnPath, OnPath};
 use super::offset::Offset;
 use super::path::LocalPath;
 use super::predict::{predict, Track, MOVING_MPS};
@@ -467,6 +467,33 @@ pub fn plan_pass(c: &Ctx, first: usize, now_xy: [f64; 2]) -> Option<Pass> {
         );
     }
     None
+}
+
+/// A nudge within the own lane past a standing obstacle that stands outside the ego's lane
+/// and only sticks into it (Town07: a car parked askew in a tapered parking bay just before
+/// a junction, its nose 0.5 m into the lane; no pass is planned that close to a junction,
+/// and the ego waited behind it until blocked): the shift that gives the usual margin,
+/// when the lane has room for it and the shifted corridor is free. `None` otherwise.
+pub fn plan_nudge(c: &Ctx, first: usize, now_xy: [f64; 2]) -> Option<Pass> {
+    let t = &c.tracks[first];
+    let b = on_path(c.path, t.x, t.y, t.yaw, t.hx, t.hy)?;
+    let half_lane = 0.5 * c.path.pts[c.path.index_at(b.s)].lane_width;
+    if b.l.abs() <= half_lane {
+        return None;
+    }
+    let hw = c.ego.half_width;
+    let need = hw + margin(t.class) + 0.1 - (b.l.abs() - b.half_lat);
+    if need <= 0.0 || need > half_lane - hw - 0.1 {
+        return None;
+    }
+    let p = Pass {
+        obstacles: vec![t.clone()],
+        shift: -b.l.signum() * need,
+        ramp_start: now_xy,
+        v_obs: 0.0,
+    };
+    let (cand, out_end) = pass_offset(&p, c.path, c.ego)?;
+    gap_is_safe(c, &cand, c.ego.s - c.ego.half_length, out_end, &[t.id]).then_some(p)
 }
 
 /// The emergency vehicle approaching from behind in or next to the ego's lane, if any.

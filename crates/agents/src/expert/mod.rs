@@ -393,6 +393,38 @@ impl Agent for Expert {
                             }
                         }
                     }
+                } else if t.speed() < MOVING_MPS
+                    && (t.is_static_prop() || still)
+                    && gap < 20.0
+                    && t.class != ActorClass::Pedestrian
+                {
+                    // Not to be passed (a junction ahead, a queue, a light), but standing
+                    // outside the lane and only sticking into it: nudge by within the lane.
+                    let ctx = maneuver::Ctx {
+                        path: &path,
+                        route: obs.route,
+                        map: world.map(),
+                        graph: world.graph(),
+                        signals: world.signals(),
+                        ego: &ego,
+                        tracks: &tracks,
+                    };
+                    if let Some(p) = maneuver::plan_nudge(&ctx, i, [e.x, e.y]) {
+                        if debug_on() {
+                            eprintln!("expert nudge past {} by {:.2} m", t.id, p.shift);
+                        }
+                        self.lateral = Lateral::Pass(p);
+                        offset = self.lateral.offset(&ctx, now);
+                        haz = hazards::scan(
+                            &path,
+                            &ego,
+                            &offset,
+                            &tracks,
+                            world.graph(),
+                            world.signals(),
+                            &passed_aside(&self.lateral, &path, &ego, &offset),
+                        );
+                    }
                 }
             }
         }
