@@ -29,7 +29,7 @@ if [ -z "${PRIBOOT_DEMO_NO_TORCH:-}" ]; then
         say "setup took $(($(date +%s) - started)) s; running priboot demo ${args[*]}"
         exec cargo run --release -q -p priboot-cli --features torch -- demo "${args[@]}"
     fi
-    say "the torch venv could not be set up (see above); running the torch-free demo, " \
+    say "the torch venv could not be set up (see above); running the torch-free demo," \
         "which drives the autopilot only"
 fi
 cargo build --release -q -p priboot-cli
