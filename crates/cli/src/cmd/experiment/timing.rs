@@ -388,7 +388,10 @@ mod tests {
         assert!(!rgb.masks && rgb.network.is_some() && rgb.network_error.is_none());
         assert!(masks.masks && masks.network.is_some() && masks.network_error.is_none());
         assert_eq!(broken.network, None);
-        assert_eq!(broken.network_error.as_deref(), Some("policy: broken on purpose"));
+        assert_eq!(
+            broken.network_error.as_deref(),
+            Some("policy: broken on purpose")
+        );
     }
 
     #[test]
