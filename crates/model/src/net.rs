@@ -148,6 +148,48 @@ impl PribootNet {
         self.backbone.fold_frozen(layout)
     }
 
+    /// Whether the backbone runs a folded frozen prefix (`fold_frozen_backbone` with
+    /// `freeze_backbone_stages` >= 1): what [`Self::prefix_activations`] needs.
+    pub fn has_frozen_prefix(&self) -> bool {
+        self.backbone.has_frozen_prefix()
+    }
+
+    /// The activations after the backbone's folded frozen prefix (see
+    /// `fold_frozen_backbone`), computed once and fed to [`Self::forward_after_prefix`]
+    /// as often as wanted (the trainer's caches): `None` when nothing is frozen or the
+    /// prefix was not folded.
+    pub fn prefix_activations(&self, image: &Tensor, vm: &Tensor) -> Result<Option<Tensor>> {
+        self.check_inputs(image, vm)?;
+        Ok(self.backbone.frozen_prefix(image))
+    }
+
+    /// The network on the frozen prefix's activations `h` (from
+    /// [`Self::prefix_activations`]) instead of images: `forward_t(image, vm, train)` is
+    /// this on `prefix_activations(image, vm)`, the same operations on the same tensors.
+    pub fn forward_after_prefix(&self, h: &Tensor, vm: &Tensor, train: bool) -> Result<Prediction> {
+        let vs = vm.size();
+        let c = &self.cfg;
+        if h.dim() != 4 || vs.len() != 2 || vs[1] != c.measurements || vs[0] != h.size()[0] {
+            return Err(ModelError::Input(format!(
+                "prefix activations must be [B, C, H, W] with measurements [B, {}], got {:?} and {:?}",
+                c.measurements,
+                h.size(),
+                vs
+            )));
+        }
+        let logits = self
+            .backbone
+            .forward_after_prefix(h, train)
+            .ok_or_else(|| {
+                ModelError::Input(
+                    "the network has no folded frozen prefix (freeze_backbone_stages 0, or \
+                 fold_frozen_backbone not called)"
+                        .into(),
+                )
+            })?;
+        Ok(self.head_t(&logits, vm, train))
+    }
+
     /// Everything after the backbone's logits.
     fn head_t(&self, logits: &Tensor, vm: &Tensor, train: bool) -> Prediction {
         let f_img = logits.apply(&self.img_linear).apply(&self.img_norm).tanh();

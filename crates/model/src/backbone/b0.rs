@@ -263,15 +263,44 @@ impl EfficientNetB0 {
     pub fn forward_t(&self, x: &Tensor, train: bool) -> Tensor {
         // Frozen leading parts (`ModelConfig::freeze_backbone_stages`) run as in eval:
         // folded when `fold_frozen` made the copy, else the layers without gradients.
+        match &self.prefix {
+            Some(p) => self.after_prefix(p, p.forward(x), train),
+            None => {
+                let h = run_part(train, self.frozen.stem, |t| self.stem.forward_t(x, t));
+                self.run_from_block(h, 0, false, train)
+            }
+        }
+    }
+
+    /// Whether `fold_frozen` made a folded prefix.
+    pub fn has_frozen_prefix(&self) -> bool {
+        self.prefix.is_some()
+    }
+
+    /// The activations after the folded frozen prefix (`fold_frozen`), without autograd;
+    /// `None` when there is none.
+    pub fn frozen_prefix(&self, x: &Tensor) -> Option<Tensor> {
+        self.prefix.as_ref().map(|p| p.forward(x))
+    }
+
+    /// The layers after the folded frozen prefix on its activations `h` (what
+    /// `frozen_prefix` returned): `forward_t(x, train)` is this on `frozen_prefix(x)`.
+    /// `None` when there is no folded prefix.
+    pub fn forward_after_prefix(&self, h: &Tensor, train: bool) -> Option<Tensor> {
+        let p = self.prefix.as_ref()?;
+        Some(self.after_prefix(p, h.shallow_clone(), train))
+    }
+
+    fn after_prefix(&self, p: &FoldedPrefix, h: Tensor, train: bool) -> Tensor {
+        self.run_from_block(h, self.frozen.blocks, p.head.is_some(), train)
+    }
+
+    /// Blocks `first..`, the head conv unless `head_done`, pool, dropout, classifier.
+    fn run_from_block(&self, mut h: Tensor, first: usize, head_done: bool, train: bool) -> Tensor {
         let f = self.frozen;
-        let (mut h, first) = match &self.prefix {
-            Some(p) => (p.forward(x), f.blocks),
-            None => (run_part(train, f.stem, |t| self.stem.forward_t(x, t)), 0),
-        };
         for (i, b) in self.blocks.iter().enumerate().skip(first) {
             h = run_part(train, i < f.blocks, |t| b.forward_t(&h, t));
         }
-        let head_done = self.prefix.as_ref().is_some_and(|p| p.head.is_some());
         if !head_done {
             h = run_part(train, f.head, |t| self.head.forward_t(&h, t));
         }

@@ -69,6 +69,32 @@ impl Backbone {
             Backbone::Lite0(m) => m.fold_frozen(layout),
         }
     }
+
+    /// Whether `fold_frozen` made a folded frozen prefix (some stages are frozen).
+    pub fn has_frozen_prefix(&self) -> bool {
+        match self {
+            Backbone::B0(m) => m.has_frozen_prefix(),
+            Backbone::Lite0(m) => m.has_frozen_prefix(),
+        }
+    }
+
+    /// The activations after the folded frozen prefix (`fold_frozen`), without autograd;
+    /// `None` when nothing is frozen or `fold_frozen` was not called.
+    pub fn frozen_prefix(&self, x: &Tensor) -> Option<Tensor> {
+        match self {
+            Backbone::B0(m) => m.frozen_prefix(x),
+            Backbone::Lite0(m) => m.frozen_prefix(x),
+        }
+    }
+
+    /// The rest of the backbone on the folded prefix's activations: `forward_t(x, train)`
+    /// equals this on `frozen_prefix(x)`. `None` without a folded prefix.
+    pub fn forward_after_prefix(&self, h: &Tensor, train: bool) -> Option<Tensor> {
+        match self {
+            Backbone::B0(m) => m.forward_after_prefix(h, train),
+            Backbone::Lite0(m) => m.forward_after_prefix(h, train),
+        }
+    }
 }
 
 /// The parts a training-time freeze of the first `stages` feature stages covers
