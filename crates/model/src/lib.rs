@@ -7,6 +7,7 @@
 pub mod adam;
 pub mod backbone;
 pub mod batch;
+pub mod cache;
 pub mod config;
 pub mod cuda;
 pub mod draw;

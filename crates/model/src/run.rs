@@ -8,20 +8,31 @@
 //! - `last/`, `best/`, `epoch_NNNN/`: `config.json` + `model.safetensors` (a checkpoint
 //!   `Model::load` opens) + `train_config.json`; `last/` also holds `optimizer.safetensors`
 //!   and `state.json` (epoch, step, best, history), what `--resume` continues from;
-//! - `curves.csv`, `curves.png`: losses per epoch.
+//! - `curves.csv`, `curves.png`: losses per epoch (and each validation pass's seconds);
+//! - `prefix_cache.json`: what the training cache held (`cached_prefix_samples` > 0).
 //!
 //! Resume is exact: the model's dropout / stochastic-depth RNG is reseeded from
 //! (seed, optimiser step) before every step, the optimiser moments are saved, and sources
 //! are reset per epoch. A resumed run therefore ends with the same weights as an
-//! uninterrupted one (same device and thread count).
+//! uninterrupted one (same device and thread count). The frozen-prefix caches
+//! (`crate::cache`) are rebuilt on resume from the same sources, so this holds with them.
+//!
+//! With frozen backbone stages, validation runs on cached prefix activations from the
+//! second pass on (`cache_validation`, a pure speed-up), and `cached_prefix_samples`
+//! trains on a fixed cache of augmented samples instead of reading the source each epoch.
 use crate::adam::{Adam, AdamConfig};
 use crate::backbone::{frozen_var_prefixes, Layout};
 use crate::batch::BatchSource;
+use crate::cache::{
+    cache_budget_bytes, epoch_order, narrow_batch, parts_on, TrainCache, ValCache, ValKeeper,
+};
 use crate::config::ModelConfig;
 use crate::error::{ModelError, Result};
 use crate::model::{checkpoint_files, Model, BACKBONE_PREFIX};
+use crate::net::Prediction;
 use crate::plot::write_curves_png;
 use crate::train::weighted_loss;
+use crate::train::Batch;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -33,6 +44,8 @@ pub const STATE_FILE: &str = "state.json";
 pub const OPTIMIZER_FILE: &str = "optimizer.safetensors";
 pub const CURVES_CSV: &str = "curves.csv";
 pub const CURVES_PNG: &str = "curves.png";
+/// What the training cache held (`cached_prefix_samples` > 0): [`crate::cache::TrainCacheInfo`].
+pub const PREFIX_CACHE_FILE: &str = "prefix_cache.json";
 
 /// Everything a run is made from (defaults: the issue's reading of the original recipe,
 /// facts §6). Saved verbatim as `train_config.json`.
@@ -74,6 +87,28 @@ pub struct TrainRunConfig {
     /// recipe). Validation batches come in route and frame order, so a stride still covers
     /// every validation route evenly, at 1/k of the cost.
     pub val_batch_stride: usize,
+    /// Validation on cached frozen-prefix activations (on by default; only acts when
+    /// backbone stages are frozen). The first validation pass keeps the folded prefix's
+    /// activations of the samples it evaluates (f32, host memory: Lite0 with stages 0-6
+    /// frozen 37.7 kB a sample) and later passes run only the layers after the prefix,
+    /// without reading the validation source again: the same operations on the same
+    /// tensors, so the same losses, and no BEV drawing. It needs a validation source that
+    /// gives the same batches every epoch, as the dataset's validation loader does (no
+    /// augmentation, no shuffling); switch it off for one that does not. Over the memory
+    /// budget (3/4 of the available memory, less the training cache) it falls back to
+    /// uncached passes. A pure speed-up: it may change on `--resume`.
+    pub cache_validation: bool,
+    /// Train on a fixed cache of this many training samples (0 = off, the original
+    /// recipe). Needs frozen backbone stages: the samples are drawn once from the training
+    /// source (its epochs 0, 1, … in its own shuffled order, with its seeded augmentation:
+    /// each cached sample is one augmented draw), the frozen prefix runs over them once,
+    /// and every epoch is a seeded shuffle of the cache (`samples_per_epoch` still ends it
+    /// early) through the trainable layers only. The trade-off: a cached sample keeps one
+    /// augmentation for the whole run instead of a fresh one per epoch, and the run sees
+    /// only these samples; in exchange an epoch costs a fraction of an uncached one. Held
+    /// in host memory in f32 (Lite0, stages 0-6 frozen: 37.7 kB a sample; more than 3/4 of
+    /// the available memory is refused). A resumed run rebuilds it from the source.
+    pub cached_prefix_samples: usize,
 }
 
 impl Default for TrainRunConfig {
@@ -95,6 +130,8 @@ impl Default for TrainRunConfig {
             keep_every: 0,
             samples_per_epoch: 0,
             val_batch_stride: 1,
+            cache_validation: true,
+            cached_prefix_samples: 0,
         }
     }
 }
@@ -108,6 +145,12 @@ impl TrainRunConfig {
         }
         if self.val_batch_stride == 0 {
             return bad("val_batch_stride must be > 0");
+        }
+        if self.cached_prefix_samples > 0 && self.model.freeze_backbone_stages < 1 {
+            return bad(
+                "cached_prefix_samples needs frozen backbone stages (model.freeze_backbone_stages >= 1): \
+                 the cache holds the frozen prefix's activations",
+            );
         }
         if !self.lr.is_finite() || self.lr <= 0.0 {
             return bad("lr must be a positive number");
@@ -141,6 +184,7 @@ impl TrainRunConfig {
             epochs: 0,
             patience: 0,
             keep_every: 0,
+            cache_validation: true,
             ..c.clone()
         };
         strip(self) == strip(other)
@@ -151,7 +195,8 @@ impl TrainRunConfig {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RunOptions {
     pub device: Device,
-    /// Continue from `out_dir/last/` (its config must match, epochs/patience aside).
+    /// Continue from `out_dir/last/` (its config must match; epochs, patience, keep_every
+    /// and cache_validation may change).
     pub resume: bool,
     /// Draw a progress bar on stderr.
     pub progress: bool,
@@ -185,6 +230,9 @@ pub struct EpochRecord {
     pub samples_per_s: f64,
     /// Mean global gradient norm before clipping.
     pub grad_norm: f64,
+    /// Wall time of the epoch's validation pass (0 in runs made before it was recorded).
+    #[serde(default)]
+    pub val_seconds: f64,
 }
 
 /// What `last/state.json` holds.
@@ -250,7 +298,7 @@ pub fn train_run(
 ) -> Result<TrainSummary> {
     cfg.validate()?;
     let last_dir = out_dir.join("last");
-    let (mut model, mut adam, mut state) = if opts.resume {
+    let (model, mut adam, mut state) = if opts.resume {
         resume(cfg, out_dir, opts.device)?
     } else {
         if last_dir.join(STATE_FILE).exists() {
@@ -278,13 +326,7 @@ pub fn train_run(
     )?;
 
     let bar = if opts.progress {
-        let len = train.len_hint().unwrap_or(0);
-        let cap = if cfg.samples_per_epoch > 0 {
-            cfg.samples_per_epoch
-        } else {
-            usize::MAX
-        };
-        ProgressBar::new(len.min(cap) as u64)
+        ProgressBar::new(0)
     } else {
         ProgressBar::hidden()
     };
@@ -296,12 +338,56 @@ pub fn train_run(
         .progress_chars("=> "),
     );
 
+    let to_do = state.epochs_done < cfg.epochs && !state.stopped_early;
+    let mut budget = cache_budget_bytes();
+    let cache = if cfg.cached_prefix_samples > 0 && to_do {
+        let (cache, info) = TrainCache::build(cfg, &model, &mut train, &bar, budget)?;
+        budget = budget.saturating_sub(info.bytes);
+        let json = serde_json::to_string_pretty(&info).expect("the cache info always serialises");
+        write_text(&out_dir.join(PREFIX_CACHE_FILE), &(json + "\n"))?;
+        bar.println(format!(
+            "cached the frozen prefix of {} training samples ({:.2} GB) in {:.1} s",
+            info.samples,
+            info.bytes as f64 / 1e9,
+            info.seconds
+        ));
+        Some(cache)
+    } else {
+        None
+    };
+    let mut val_cache = if cfg.cache_validation && model.net.has_frozen_prefix() {
+        ValCache::Empty { budget }
+    } else {
+        ValCache::Off
+    };
+    let epoch_len = match &cache {
+        Some(c) => c.len,
+        None => train.len_hint().unwrap_or(0),
+    };
+    let cap = if cfg.samples_per_epoch > 0 {
+        cfg.samples_per_epoch
+    } else {
+        usize::MAX
+    };
+
     while state.epochs_done < cfg.epochs && !state.stopped_early {
         let epoch = state.epochs_done; // 0-based for the sources
         bar.set_prefix(format!("{}/{}", epoch + 1, cfg.epochs));
+        bar.set_length(epoch_len.min(cap) as u64);
         bar.set_position(0);
+        let data = match &cache {
+            Some(c) => TrainData::Cache(c),
+            None => TrainData::Source(&mut train),
+        };
         let rec = run_epoch(
-            cfg, &mut model, &mut adam, &mut train, &mut val, &mut state, &bar,
+            cfg,
+            &model,
+            &mut adam,
+            data,
+            &mut val,
+            &mut val_cache,
+            &mut state,
+            &bar,
         )?;
         state.epochs_done += 1;
         let improved = state.record_validation(rec.epoch, rec.val_loss, cfg.patience);
@@ -406,85 +492,171 @@ impl Sums {
     }
 }
 
-fn run_epoch(
+/// Where an epoch's training batches come from.
+enum TrainData<'a, S> {
+    /// The training source, read afresh.
+    Source(&'a mut S),
+    /// The frozen-prefix cache (`cached_prefix_samples`).
+    Cache(&'a TrainCache),
+}
+
+/// One step's losses (batch means) and gradient norm before clipping.
+struct StepOut {
+    loss: f64,
+    wp: f64,
+    speed: f64,
+    grad_norm: f64,
+}
+
+/// One optimiser step over a batch of `len` samples: `forward(start, n)` gives the
+/// prediction (training mode) and the targets of samples `start..start + n`, called per
+/// gradient-accumulation chunk.
+fn train_step(
     cfg: &TrainRunConfig,
-    model: &mut Model,
     adam: &mut Adam,
-    train: &mut impl BatchSource,
+    len: usize,
+    epoch: u64,
+    mut forward: impl FnMut(usize, usize) -> Result<(Prediction, Batch)>,
+) -> Result<StepOut> {
+    tch::manual_seed(step_seed(cfg.seed, adam.step));
+    adam.zero_grad();
+    let chunk = if cfg.micro_batch == 0 {
+        len
+    } else {
+        cfg.micro_batch.min(len)
+    };
+    let (mut l_sum, mut wp_sum, mut sp_sum) = (0.0, 0.0, 0.0);
+    let mut start = 0;
+    while start < len {
+        let n = chunk.min(len - start);
+        let (pred, part) = forward(start, n)?;
+        let terms = weighted_loss(&pred, &part, cfg.waypoint_weights, cfg.speed_weight);
+        let share = n as f64 / len as f64;
+        (&terms.total * share).backward();
+        l_sum += terms.total.double_value(&[]) * share;
+        wp_sum += terms.waypoints.double_value(&[]) * share;
+        sp_sum += terms.speed.double_value(&[]) * share;
+        start += n;
+    }
+    if !l_sum.is_finite() {
+        return Err(ModelError::Data(format!(
+            "the training loss became {l_sum} at step {} (epoch {})",
+            adam.step + 1,
+            epoch + 1
+        )));
+    }
+    let grad_norm = adam.clip_grad_norm(cfg.max_grad_norm);
+    adam.step();
+    Ok(StepOut {
+        loss: l_sum,
+        wp: wp_sum,
+        speed: sp_sum,
+        grad_norm,
+    })
+}
+
+/// An epoch's running totals.
+struct EpochSums<'a> {
+    cfg: &'a TrainRunConfig,
+    bar: &'a ProgressBar,
+    started: Instant,
+    sums: Sums,
+    grad_norms: f64,
+    steps: u64,
+}
+
+impl EpochSums<'_> {
+    /// Books a step over `len` samples; true once `samples_per_epoch` is reached.
+    fn add(&mut self, len: usize, s: StepOut) -> bool {
+        self.grad_norms += s.grad_norm;
+        self.steps += 1;
+        self.sums.add(len, s.loss, s.wp, s.speed);
+        self.bar.inc(len as u64);
+        let secs = self.started.elapsed().as_secs_f64();
+        self.bar.set_message(format!(
+            "loss {:.4}  {:.1} samples/s",
+            self.sums.mean().0,
+            self.sums.samples as f64 / secs.max(1e-9)
+        ));
+        self.cfg.samples_per_epoch > 0 && self.sums.samples >= self.cfg.samples_per_epoch as u64
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run_epoch<S: BatchSource>(
+    cfg: &TrainRunConfig,
+    model: &Model,
+    adam: &mut Adam,
+    data: TrainData<'_, S>,
     val: &mut impl BatchSource,
+    val_cache: &mut ValCache,
     state: &mut RunState,
     bar: &ProgressBar,
 ) -> Result<EpochRecord> {
     let epoch = state.epochs_done;
     let device = model.device();
-    let started = Instant::now();
-    let mut sums = Sums::default();
-    let mut grad_norms = 0.0;
-    let mut steps = 0u64;
-    train.reset(epoch);
-    while let Some(host) = train.next_batch()? {
-        if host.len > cfg.batch_size {
-            return Err(ModelError::Data(format!(
-                "a training batch has {} samples, more than batch_size {}",
-                host.len, cfg.batch_size
-            )));
+    let mut acc = EpochSums {
+        cfg,
+        bar,
+        started: Instant::now(),
+        sums: Sums::default(),
+        grad_norms: 0.0,
+        steps: 0,
+    };
+    match data {
+        TrainData::Cache(cache) => {
+            let order = epoch_order(cfg.seed, epoch, cache.len);
+            for rows in order.chunks(cfg.batch_size) {
+                let batch = cache.batch(rows, device);
+                let len = rows.len();
+                let out = train_step(cfg, adam, len, epoch, |start, n| {
+                    let part = narrow_batch(&batch, start, n);
+                    let pred = model
+                        .net
+                        .forward_after_prefix(&part.image, &part.vm, true)?;
+                    Ok((pred, part))
+                })?;
+                if acc.add(len, out) {
+                    break;
+                }
+            }
         }
-        host.validate(&cfg.model)?;
-        tch::manual_seed(step_seed(cfg.seed, adam.step));
-        adam.zero_grad();
-        let chunk = if cfg.micro_batch == 0 {
-            host.len
-        } else {
-            cfg.micro_batch.min(host.len)
-        };
-        let (mut l_sum, mut wp_sum, mut sp_sum) = (0.0, 0.0, 0.0);
-        let mut start = 0;
-        while start < host.len {
-            let n = chunk.min(host.len - start);
-            let part = if n == host.len {
-                host.to_device(&cfg.model, device)?
-            } else {
-                host.slice(start, n).to_device(&cfg.model, device)?
-            };
-            let pred = model.net.forward_t(&part.image, &part.vm, true)?;
-            let terms = weighted_loss(&pred, &part, cfg.waypoint_weights, cfg.speed_weight);
-            let share = n as f64 / host.len as f64;
-            (&terms.total * share).backward();
-            l_sum += terms.total.double_value(&[]) * share;
-            wp_sum += terms.waypoints.double_value(&[]) * share;
-            sp_sum += terms.speed.double_value(&[]) * share;
-            start += n;
-        }
-        if !l_sum.is_finite() {
-            return Err(ModelError::Data(format!(
-                "the training loss became {l_sum} at step {} (epoch {})",
-                adam.step + 1,
-                epoch + 1
-            )));
-        }
-        grad_norms += adam.clip_grad_norm(cfg.max_grad_norm);
-        adam.step();
-        steps += 1;
-        sums.add(host.len, l_sum, wp_sum, sp_sum);
-        bar.inc(host.len as u64);
-        let secs = started.elapsed().as_secs_f64();
-        bar.set_message(format!(
-            "loss {:.4}  {:.1} samples/s",
-            sums.mean().0,
-            sums.samples as f64 / secs.max(1e-9)
-        ));
-        if cfg.samples_per_epoch > 0 && sums.samples >= cfg.samples_per_epoch as u64 {
-            break;
+        TrainData::Source(train) => {
+            train.reset(epoch);
+            while let Some(host) = train.next_batch()? {
+                if host.len > cfg.batch_size {
+                    return Err(ModelError::Data(format!(
+                        "a training batch has {} samples, more than batch_size {}",
+                        host.len, cfg.batch_size
+                    )));
+                }
+                host.validate(&cfg.model)?;
+                let out = train_step(cfg, adam, host.len, epoch, |start, n| {
+                    let part = if n == host.len {
+                        host.to_device(&cfg.model, device)?
+                    } else {
+                        host.slice(start, n).to_device(&cfg.model, device)?
+                    };
+                    let pred = model.net.forward_t(&part.image, &part.vm, true)?;
+                    Ok((pred, part))
+                })?;
+                if acc.add(host.len, out) {
+                    break;
+                }
+            }
         }
     }
+    let sums = &acc.sums;
     if sums.samples == 0 {
         return Err(ModelError::Data(format!(
             "the training source gave no batch in epoch {}",
             epoch + 1
         )));
     }
-    let train_seconds = started.elapsed().as_secs_f64();
-    let (vl, vwp, vsp) = validate(cfg, model, val, epoch)?;
+    let train_seconds = acc.started.elapsed().as_secs_f64();
+    let val_started = Instant::now();
+    let (vl, vwp, vsp) = validate_in_run(cfg, model, val, epoch, val_cache)?;
+    let val_seconds = val_started.elapsed().as_secs_f64();
     let (tl, twp, tsp) = sums.mean();
     state.step = adam.step;
     Ok(EpochRecord {
@@ -499,7 +671,8 @@ fn run_epoch(
         train_samples: sums.samples,
         train_seconds,
         samples_per_s: sums.samples as f64 / train_seconds.max(1e-9),
-        grad_norm: grad_norms / steps.max(1) as f64,
+        grad_norm: acc.grad_norms / acc.steps.max(1) as f64,
+        val_seconds,
     })
 }
 
@@ -509,6 +682,59 @@ pub fn validate(
     model: &Model,
     val: &mut impl BatchSource,
     epoch: u64,
+) -> Result<(f64, f64, f64)> {
+    validate_pass(cfg, model, val, epoch, None)
+}
+
+/// The run's validation: [`validate`], or on the cached prefix activations (`cache`:
+/// filled by the first pass, used by the later ones).
+fn validate_in_run(
+    cfg: &TrainRunConfig,
+    model: &Model,
+    val: &mut impl BatchSource,
+    epoch: u64,
+    cache: &mut ValCache,
+) -> Result<(f64, f64, f64)> {
+    match cache {
+        ValCache::Off => validate(cfg, model, val, epoch),
+        ValCache::Empty { budget } => {
+            let mut keeper = ValKeeper::new(*budget);
+            let out = validate_pass(cfg, model, val, epoch, Some(&mut keeper))?;
+            *cache = keeper.finish();
+            Ok(out)
+        }
+        ValCache::Ready(parts) => {
+            let mut sums = Sums::default();
+            for part in parts_on(parts, model.device()) {
+                let pred =
+                    tch::no_grad(|| model.net.forward_after_prefix(&part.image, &part.vm, false))?;
+                let t = weighted_loss(&pred, &part, cfg.waypoint_weights, cfg.speed_weight);
+                sums.add(
+                    part.vm.size()[0] as usize,
+                    t.total.double_value(&[]),
+                    t.waypoints.double_value(&[]),
+                    t.speed.double_value(&[]),
+                );
+            }
+            if sums.samples == 0 {
+                return Err(ModelError::Data(
+                    "the validation cache is empty (early stopping needs validation data)".into(),
+                ));
+            }
+            Ok(sums.mean())
+        }
+    }
+}
+
+/// One pass over the validation source; with `keep`, the network runs as frozen prefix +
+/// the rest (the same operations as `forward_t`) and each chunk's prefix activations are
+/// handed to it.
+fn validate_pass(
+    cfg: &TrainRunConfig,
+    model: &Model,
+    val: &mut impl BatchSource,
+    epoch: u64,
+    mut keep: Option<&mut ValKeeper>,
 ) -> Result<(f64, f64, f64)> {
     let device = model.device();
     let mut sums = Sums::default();
@@ -532,7 +758,21 @@ pub fn validate(
             } else {
                 host.slice(start, n).to_device(&cfg.model, device)?
             };
-            let pred = model.predict(&part.image, &part.vm)?;
+            let pred = match keep.as_deref_mut() {
+                None => model.predict(&part.image, &part.vm)?,
+                Some(keeper) => {
+                    let acts = model
+                        .net
+                        .prefix_activations(&part.image, &part.vm)?
+                        .ok_or_else(|| {
+                            ModelError::Input("validation cache without a frozen prefix".into())
+                        })?;
+                    let pred =
+                        tch::no_grad(|| model.net.forward_after_prefix(&acts, &part.vm, false))?;
+                    keeper.keep(&acts, &part);
+                    pred
+                }
+            };
             let t = weighted_loss(&pred, &part, cfg.waypoint_weights, cfg.speed_weight);
             sums.add(
                 n,
@@ -590,11 +830,11 @@ fn save_checkpoint(
 
 fn write_curves(out_dir: &Path, state: &RunState) -> Result<()> {
     let mut csv = String::from(
-        "epoch,step,train_loss,train_waypoint_l1,train_speed_l1,val_loss,val_waypoint_l1,val_speed_l1,train_samples,train_seconds,samples_per_s,grad_norm\n",
+        "epoch,step,train_loss,train_waypoint_l1,train_speed_l1,val_loss,val_waypoint_l1,val_speed_l1,train_samples,train_seconds,samples_per_s,grad_norm,val_seconds\n",
     );
     for r in &state.history {
         csv.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{:.3},{:.2},{}\n",
+            "{},{},{},{},{},{},{},{},{},{:.3},{:.2},{},{:.3}\n",
             r.epoch,
             r.step,
             r.train_loss,
@@ -606,7 +846,8 @@ fn write_curves(out_dir: &Path, state: &RunState) -> Result<()> {
             r.train_samples,
             r.train_seconds,
             r.samples_per_s,
-            r.grad_norm
+            r.grad_norm,
+            r.val_seconds
         ));
     }
     write_text(&out_dir.join(CURVES_CSV), &csv)?;

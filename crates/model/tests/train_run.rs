@@ -54,6 +54,7 @@ fn without_timing(s: &RunState) -> RunState {
     for r in &mut s.history {
         r.train_seconds = 0.0;
         r.samples_per_s = 0.0;
+        r.val_seconds = 0.0;
     }
     s
 }
