@@ -7,7 +7,7 @@ use super::folded::{FoldBlock, FoldedBackbone, FoldedBlock, FoldedPrefix};
 use super::layers::{
     global_pool, stochastic_depth, Act, BnParams, ConvBn, ConvSpec, Layout, Padding,
 };
-use super::{run_part, Frozen};
+use super::{run_part, Frozen, PrefixSplit};
 use tch::nn;
 use tch::Tensor;
 
@@ -191,43 +191,18 @@ impl EfficientNetLite0 {
     pub fn fold_frozen(&mut self, layout: Layout) {
         self.prefix = FoldedPrefix::of(self.frozen, &self.stem, &self.blocks, &self.head, layout);
     }
+}
 
-    pub fn forward_t(&self, x: &Tensor, train: bool) -> Tensor {
-        // Frozen leading parts (`ModelConfig::freeze_backbone_stages`) run as in eval:
-        // folded when `fold_frozen` made the copy, else the layers without gradients.
-        match &self.prefix {
-            Some(p) => self.after_prefix(p, p.forward(x), train),
-            None => {
-                let h = run_part(train, self.frozen.stem, |t| self.stem.forward_t(x, t));
-                self.run_from_block(h, 0, false, train)
-            }
-        }
+impl PrefixSplit for EfficientNetLite0 {
+    fn prefix(&self) -> Option<&FoldedPrefix> {
+        self.prefix.as_ref()
     }
-
-    /// Whether `fold_frozen` made a folded prefix.
-    pub fn has_frozen_prefix(&self) -> bool {
-        self.prefix.is_some()
+    fn frozen(&self) -> Frozen {
+        self.frozen
     }
-
-    /// The activations after the folded frozen prefix (`fold_frozen`), without autograd;
-    /// `None` when there is none.
-    pub fn frozen_prefix(&self, x: &Tensor) -> Option<Tensor> {
-        self.prefix.as_ref().map(|p| p.forward(x))
+    fn stem_t(&self, x: &Tensor, train: bool) -> Tensor {
+        self.stem.forward_t(x, train)
     }
-
-    /// The layers after the folded frozen prefix on its activations `h` (what
-    /// `frozen_prefix` returned): `forward_t(x, train)` is this on `frozen_prefix(x)`.
-    /// `None` when there is no folded prefix.
-    pub fn forward_after_prefix(&self, h: &Tensor, train: bool) -> Option<Tensor> {
-        let p = self.prefix.as_ref()?;
-        Some(self.after_prefix(p, h.shallow_clone(), train))
-    }
-
-    fn after_prefix(&self, p: &FoldedPrefix, h: Tensor, train: bool) -> Tensor {
-        self.run_from_block(h, self.frozen.blocks, p.head.is_some(), train)
-    }
-
-    /// Blocks `first..`, the head conv unless `head_done`, pool, dropout, classifier.
     fn run_from_block(&self, mut h: Tensor, first: usize, head_done: bool, train: bool) -> Tensor {
         let f = self.frozen;
         for (i, b) in self.blocks.iter().enumerate().skip(first) {

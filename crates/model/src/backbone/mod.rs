@@ -11,6 +11,7 @@ pub use lite0::EfficientNetLite0;
 
 use crate::config::{BackboneKind, ModelConfig};
 use b0::STAGES;
+use folded::FoldedPrefix;
 use tch::{nn, Tensor};
 
 #[derive(Debug)]
@@ -94,6 +95,50 @@ impl Backbone {
             Backbone::B0(m) => m.forward_after_prefix(h, train),
             Backbone::Lite0(m) => m.forward_after_prefix(h, train),
         }
+    }
+}
+
+/// A backbone whose frozen leading stages can run as one folded prefix
+/// (`fold_frozen`): the split between the prefix and the rest, written once for both
+/// backbones. `forward_t(x, train)` is `forward_after_prefix` on `frozen_prefix(x)`.
+pub(crate) trait PrefixSplit {
+    /// The folded frozen prefix, when `fold_frozen` made one.
+    fn prefix(&self) -> Option<&FoldedPrefix>;
+    fn frozen(&self) -> Frozen;
+    /// The stem alone.
+    fn stem_t(&self, x: &Tensor, train: bool) -> Tensor;
+    /// Blocks `first..`, the head conv unless `head_done`, pool, dropout, classifier.
+    fn run_from_block(&self, h: Tensor, first: usize, head_done: bool, train: bool) -> Tensor;
+
+    /// Frozen leading parts (`ModelConfig::freeze_backbone_stages`) run as in eval:
+    /// folded when `fold_frozen` made the copy, else the layers without gradients.
+    fn forward_t(&self, x: &Tensor, train: bool) -> Tensor {
+        match self.prefix() {
+            Some(p) => self.after_prefix(p, p.forward(x), train),
+            None => {
+                let h = run_part(train, self.frozen().stem, |t| self.stem_t(x, t));
+                self.run_from_block(h, 0, false, train)
+            }
+        }
+    }
+
+    fn has_frozen_prefix(&self) -> bool {
+        self.prefix().is_some()
+    }
+
+    /// The activations after the folded frozen prefix, without autograd.
+    fn frozen_prefix(&self, x: &Tensor) -> Option<Tensor> {
+        self.prefix().map(|p| p.forward(x))
+    }
+
+    /// The layers after the folded prefix on its activations `h`.
+    fn forward_after_prefix(&self, h: &Tensor, train: bool) -> Option<Tensor> {
+        let p = self.prefix()?;
+        Some(self.after_prefix(p, h.shallow_clone(), train))
+    }
+
+    fn after_prefix(&self, p: &FoldedPrefix, h: Tensor, train: bool) -> Tensor {
+        self.run_from_block(h, self.frozen().blocks, p.head.is_some(), train)
     }
 }
 
