@@ -285,15 +285,18 @@ impl Agent for Expert {
 
         // Longitudinal constraints (the movers being passed only where they are in the
         // shifted corridor now).
-        let mut haz = hazards::scan(
-            &path,
-            &ego,
-            &offset,
-            &tracks,
-            world.graph(),
-            world.signals(),
-            &passed_aside(&self.lateral, &path, &ego, &offset),
-        );
+        let scan = |lateral: &Lateral, offset: &offset::Offset| {
+            hazards::scan(
+                &path,
+                &ego,
+                offset,
+                &tracks,
+                world.graph(),
+                world.signals(),
+                &passed_aside(lateral, &path, &ego, offset),
+            )
+        };
+        let mut haz = scan(&self.lateral, &offset);
         let mut stops = signals::signal_stops(
             &path,
             ego.front(),
@@ -363,27 +366,10 @@ impl Agent for Expert {
                     );
                 }
                 if blocker {
-                    let ctx = maneuver::Ctx {
-                        path: &path,
-                        route: obs.route,
-                        map: world.map(),
-                        graph: world.graph(),
-                        signals: world.signals(),
-                        ego: &ego,
-                        tracks: &tracks,
-                    };
                     if let Some(p) = maneuver::plan_pass(&ctx, i, [e.x, e.y]) {
                         self.lateral = Lateral::Pass(p);
                         offset = self.lateral.offset(&ctx, now);
-                        haz = hazards::scan(
-                            &path,
-                            &ego,
-                            &offset,
-                            &tracks,
-                            world.graph(),
-                            world.signals(),
-                            &passed_aside(&self.lateral, &path, &ego, &offset),
-                        );
+                        haz = scan(&self.lateral, &offset);
                     } else if !slow_mover {
                         // Wait far enough back to have room to pull out later (a mover is
                         // followed as usual).
@@ -400,30 +386,13 @@ impl Agent for Expert {
                 {
                     // Not to be passed (a junction ahead, a queue, a light), but standing
                     // outside the lane and only sticking into it: nudge by within the lane.
-                    let ctx = maneuver::Ctx {
-                        path: &path,
-                        route: obs.route,
-                        map: world.map(),
-                        graph: world.graph(),
-                        signals: world.signals(),
-                        ego: &ego,
-                        tracks: &tracks,
-                    };
                     if let Some(p) = maneuver::plan_nudge(&ctx, i, [e.x, e.y]) {
                         if debug_on() {
                             eprintln!("expert nudge past {} by {:.2} m", t.id, p.shift);
                         }
                         self.lateral = Lateral::Pass(p);
                         offset = self.lateral.offset(&ctx, now);
-                        haz = hazards::scan(
-                            &path,
-                            &ego,
-                            &offset,
-                            &tracks,
-                            world.graph(),
-                            world.signals(),
-                            &passed_aside(&self.lateral, &path, &ego, &offset),
-                        );
+                        haz = scan(&self.lateral, &offset);
                     }
                 }
             }
