@@ -1,10 +1,8 @@
 //! torchvision's `efficientnet_b0`, parameter for parameter (`features.*`, `classifier.1`),
 //! so a torchvision state dict loads without renaming.
 use super::folded::{FoldBlock, FoldedBackbone, FoldedBlock, FoldedPrefix, FoldedSe};
-use super::layers::{
-    global_pool, stochastic_depth, Act, BnParams, ConvBn, ConvSpec, Layout, Padding,
-};
-use super::{run_part, Frozen, PrefixSplit};
+use super::layers::{stochastic_depth, Act, BnParams, ConvBn, ConvSpec, Layout, Padding};
+use super::{BackboneBlock, Frozen, Parts, PrefixSplit};
 use tch::nn;
 use tch::Tensor;
 
@@ -62,7 +60,7 @@ impl SqueezeExcite {
 }
 
 #[derive(Debug)]
-struct MbConv {
+pub(crate) struct MbConv {
     expand: Option<ConvBn>,
     depthwise: ConvBn,
     se: SqueezeExcite,
@@ -253,33 +251,28 @@ impl EfficientNetB0 {
             layout,
         )
     }
-
-    /// Folds the frozen stages (`frozen`) from the weights as they are now, so that
-    /// `forward_t` runs them as one detached, BN-folded copy; no-op when nothing is frozen.
-    pub fn fold_frozen(&mut self, layout: Layout) {
-        self.prefix = FoldedPrefix::of(self.frozen, &self.stem, &self.blocks, &self.head, layout);
-    }
 }
 
 impl PrefixSplit for EfficientNetB0 {
-    fn prefix(&self) -> Option<&FoldedPrefix> {
-        self.prefix.as_ref()
-    }
-    fn frozen(&self) -> Frozen {
-        self.frozen
-    }
-    fn stem_t(&self, x: &Tensor, train: bool) -> Tensor {
-        self.stem.forward_t(x, train)
-    }
-    fn run_from_block(&self, mut h: Tensor, first: usize, head_done: bool, train: bool) -> Tensor {
-        let f = self.frozen;
-        for (i, b) in self.blocks.iter().enumerate().skip(first) {
-            h = run_part(train, i < f.blocks, |t| b.forward_t(&h, t));
+    type Block = MbConv;
+    fn parts(&self) -> Parts<'_, MbConv> {
+        Parts {
+            stem: &self.stem,
+            blocks: &self.blocks,
+            head: &self.head,
+            classifier: &self.classifier,
+            dropout: self.dropout,
+            frozen: self.frozen,
+            prefix: self.prefix.as_ref(),
         }
-        if !head_done {
-            h = run_part(train, f.head, |t| self.head.forward_t(&h, t));
-        }
-        let h = global_pool(&h);
-        h.dropout(self.dropout, train).apply(&self.classifier)
+    }
+    fn set_prefix(&mut self, prefix: Option<FoldedPrefix>) {
+        self.prefix = prefix;
+    }
+}
+
+impl BackboneBlock for MbConv {
+    fn forward_t(&self, x: &Tensor, train: bool) -> Tensor {
+        MbConv::forward_t(self, x, train)
     }
 }

@@ -4,10 +4,8 @@
 //! TensorFlow "same" padding, BN eps 1e-3 / momentum 0.01.
 use super::b0::STAGES;
 use super::folded::{FoldBlock, FoldedBackbone, FoldedBlock, FoldedPrefix};
-use super::layers::{
-    global_pool, stochastic_depth, Act, BnParams, ConvBn, ConvSpec, Layout, Padding,
-};
-use super::{run_part, Frozen, PrefixSplit};
+use super::layers::{stochastic_depth, Act, BnParams, ConvBn, ConvSpec, Layout, Padding};
+use super::{BackboneBlock, Frozen, Parts, PrefixSplit};
 use tch::nn;
 use tch::Tensor;
 
@@ -17,7 +15,7 @@ const BN: BnParams = BnParams {
 };
 
 #[derive(Debug)]
-struct LiteBlock {
+pub(crate) struct LiteBlock {
     expand: Option<ConvBn>,
     depthwise: ConvBn,
     project: ConvBn,
@@ -185,33 +183,28 @@ impl EfficientNetLite0 {
     pub fn fold(&self, layout: Layout) -> FoldedBackbone {
         FoldedBackbone::of(&self.stem, &self.blocks, &self.head, &self.fc, layout)
     }
-
-    /// Folds the frozen stages (`frozen`) from the weights as they are now, so that
-    /// `forward_t` runs them as one detached, BN-folded copy; no-op when nothing is frozen.
-    pub fn fold_frozen(&mut self, layout: Layout) {
-        self.prefix = FoldedPrefix::of(self.frozen, &self.stem, &self.blocks, &self.head, layout);
-    }
 }
 
 impl PrefixSplit for EfficientNetLite0 {
-    fn prefix(&self) -> Option<&FoldedPrefix> {
-        self.prefix.as_ref()
-    }
-    fn frozen(&self) -> Frozen {
-        self.frozen
-    }
-    fn stem_t(&self, x: &Tensor, train: bool) -> Tensor {
-        self.stem.forward_t(x, train)
-    }
-    fn run_from_block(&self, mut h: Tensor, first: usize, head_done: bool, train: bool) -> Tensor {
-        let f = self.frozen;
-        for (i, b) in self.blocks.iter().enumerate().skip(first) {
-            h = run_part(train, i < f.blocks, |t| b.forward_t(&h, t));
+    type Block = LiteBlock;
+    fn parts(&self) -> Parts<'_, LiteBlock> {
+        Parts {
+            stem: &self.stem,
+            blocks: &self.blocks,
+            head: &self.head,
+            classifier: &self.fc,
+            dropout: self.dropout,
+            frozen: self.frozen,
+            prefix: self.prefix.as_ref(),
         }
-        if !head_done {
-            h = run_part(train, f.head, |t| self.head.forward_t(&h, t));
-        }
-        let h = global_pool(&h);
-        h.dropout(self.dropout, train).apply(&self.fc)
+    }
+    fn set_prefix(&mut self, prefix: Option<FoldedPrefix>) {
+        self.prefix = prefix;
+    }
+}
+
+impl BackboneBlock for LiteBlock {
+    fn forward_t(&self, x: &Tensor, train: bool) -> Tensor {
+        LiteBlock::forward_t(self, x, train)
     }
 }

@@ -11,7 +11,8 @@ pub use lite0::EfficientNetLite0;
 
 use crate::config::{BackboneKind, ModelConfig};
 use b0::STAGES;
-use folded::FoldedPrefix;
+use folded::{FoldBlock, FoldedPrefix};
+use layers::ConvBn;
 use tch::{nn, Tensor};
 
 #[derive(Debug)]
@@ -98,48 +99,95 @@ impl Backbone {
     }
 }
 
+/// One MBConv block of either backbone.
+pub(crate) trait BackboneBlock: FoldBlock {
+    fn forward_t(&self, x: &Tensor, train: bool) -> Tensor;
+}
+
+/// What the prefix/rest split reads of a backbone: its layers in order, its freeze and its
+/// folded prefix.
+pub(crate) struct Parts<'a, B> {
+    pub stem: &'a ConvBn,
+    pub blocks: &'a [B],
+    pub head: &'a ConvBn,
+    pub classifier: &'a nn::Linear,
+    pub dropout: f64,
+    pub frozen: Frozen,
+    pub prefix: Option<&'a FoldedPrefix>,
+}
+
 /// A backbone whose frozen leading stages can run as one folded prefix
 /// (`fold_frozen`): the split between the prefix and the rest, written once for both
 /// backbones. `forward_t(x, train)` is `forward_after_prefix` on `frozen_prefix(x)`.
 pub(crate) trait PrefixSplit {
-    /// The folded frozen prefix, when `fold_frozen` made one.
-    fn prefix(&self) -> Option<&FoldedPrefix>;
-    fn frozen(&self) -> Frozen;
-    /// The stem alone.
-    fn stem_t(&self, x: &Tensor, train: bool) -> Tensor;
-    /// Blocks `first..`, the head conv unless `head_done`, pool, dropout, classifier.
-    fn run_from_block(&self, h: Tensor, first: usize, head_done: bool, train: bool) -> Tensor;
+    type Block: BackboneBlock;
+    fn parts(&self) -> Parts<'_, Self::Block>;
+    fn set_prefix(&mut self, prefix: Option<FoldedPrefix>);
+
+    /// Folds the frozen stages from the weights as they are now, so that `forward_t` runs
+    /// them as one detached, BN-folded copy; no-op when nothing is frozen.
+    fn fold_frozen(&mut self, layout: Layout) {
+        let p = self.parts();
+        let prefix = FoldedPrefix::of(p.frozen, p.stem, p.blocks, p.head, layout);
+        self.set_prefix(prefix);
+    }
 
     /// Frozen leading parts (`ModelConfig::freeze_backbone_stages`) run as in eval:
     /// folded when `fold_frozen` made the copy, else the layers without gradients.
     fn forward_t(&self, x: &Tensor, train: bool) -> Tensor {
-        match self.prefix() {
-            Some(p) => self.after_prefix(p, p.forward(x), train),
+        let parts = self.parts();
+        match parts.prefix {
+            Some(p) => after_prefix(&parts, p, p.forward(x), train),
             None => {
-                let h = run_part(train, self.frozen().stem, |t| self.stem_t(x, t));
-                self.run_from_block(h, 0, false, train)
+                let h = run_part(train, parts.frozen.stem, |t| parts.stem.forward_t(x, t));
+                run_from_block(&parts, h, 0, false, train)
             }
         }
     }
 
     fn has_frozen_prefix(&self) -> bool {
-        self.prefix().is_some()
+        self.parts().prefix.is_some()
     }
 
     /// The activations after the folded frozen prefix, without autograd.
     fn frozen_prefix(&self, x: &Tensor) -> Option<Tensor> {
-        self.prefix().map(|p| p.forward(x))
+        self.parts().prefix.map(|p| p.forward(x))
     }
 
     /// The layers after the folded prefix on its activations `h`.
     fn forward_after_prefix(&self, h: &Tensor, train: bool) -> Option<Tensor> {
-        let p = self.prefix()?;
-        Some(self.after_prefix(p, h.shallow_clone(), train))
+        let parts = self.parts();
+        let p = parts.prefix?;
+        Some(after_prefix(&parts, p, h.shallow_clone(), train))
     }
+}
 
-    fn after_prefix(&self, p: &FoldedPrefix, h: Tensor, train: bool) -> Tensor {
-        self.run_from_block(h, self.frozen().blocks, p.head.is_some(), train)
+fn after_prefix<B: BackboneBlock>(
+    parts: &Parts<'_, B>,
+    p: &FoldedPrefix,
+    h: Tensor,
+    train: bool,
+) -> Tensor {
+    run_from_block(parts, h, parts.frozen.blocks, p.head.is_some(), train)
+}
+
+/// Blocks `first..`, the head conv unless `head_done`, pool, dropout, classifier.
+fn run_from_block<B: BackboneBlock>(
+    parts: &Parts<'_, B>,
+    mut h: Tensor,
+    first: usize,
+    head_done: bool,
+    train: bool,
+) -> Tensor {
+    let f = parts.frozen;
+    for (i, b) in parts.blocks.iter().enumerate().skip(first) {
+        h = run_part(train, i < f.blocks, |t| b.forward_t(&h, t));
     }
+    if !head_done {
+        h = run_part(train, f.head, |t| parts.head.forward_t(&h, t));
+    }
+    let h = layers::global_pool(&h);
+    h.dropout(parts.dropout, train).apply(parts.classifier)
 }
 
 /// The parts a training-time freeze of the first `stages` feature stages covers
