@@ -1,4 +1,4 @@
-//! Helpers shared by the integration tests that need the PyTorch venv.
+//! Helpers shared by the model crate's integration tests.
 #![allow(dead_code)]
 use std::path::PathBuf;
 use std::process::Command;
@@ -54,4 +54,21 @@ pub fn scratch_dir(name: &str) -> PathBuf {
 pub fn max_abs_diff(a: &tch::Tensor, b: &tch::Tensor) -> f64 {
     assert_eq!(a.size(), b.size());
     (a - b).abs().max().double_value(&[])
+}
+
+/// The weights of the checkpoint in `dir`, by name.
+pub fn load_weights(dir: &std::path::Path) -> Vec<(String, tch::Tensor)> {
+    let model = priboot_model::Model::load(dir, tch::Device::Cpu).unwrap();
+    priboot_model::run::named_weights(&model)
+}
+
+/// A run's state with its wall-clock fields zeroed (the rest must be deterministic).
+pub fn without_timing(s: &priboot_model::run::RunState) -> priboot_model::run::RunState {
+    let mut s = s.clone();
+    for r in &mut s.history {
+        r.train_seconds = 0.0;
+        r.samples_per_s = 0.0;
+        r.val_seconds = 0.0;
+    }
+    s
 }

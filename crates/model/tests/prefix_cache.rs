@@ -2,8 +2,11 @@
 //! cached activations is the network on images; cached validation gives the uncached
 //! losses and reads the validation source once; a run on a training cache resumes to the
 //! same weights as an uninterrupted one; and the guards.
+mod common;
+
+use common::{load_weights, without_timing};
 use priboot_model::batch::{synthetic_batches, BatchSource, HostBatch};
-use priboot_model::run::{named_weights, RunState, TrainRunConfig, PREFIX_CACHE_FILE};
+use priboot_model::run::{named_weights, TrainRunConfig, PREFIX_CACHE_FILE};
 use priboot_model::{
     train_run, BackboneKind, Layout, Model, ModelConfig, ModelError, RunOptions, VecSource,
 };
@@ -13,10 +16,7 @@ use std::rc::Rc;
 use tch::{Device, Kind, Tensor};
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("priboot-cache-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::scratch_dir(&format!("cache-{name}"))
 }
 
 /// Lite0 at 32 px with the stem and MBConv stages 1-3 frozen.
@@ -79,18 +79,8 @@ fn data(cfg: &TrainRunConfig) -> (Vec<HostBatch>, Vec<HostBatch>) {
     )
 }
 
-fn without_timing(s: &RunState) -> RunState {
-    let mut s = s.clone();
-    for r in &mut s.history {
-        r.train_seconds = 0.0;
-        r.samples_per_s = 0.0;
-        r.val_seconds = 0.0;
-    }
-    s
-}
-
 fn last_weights(dir: &Path) -> Vec<(String, Tensor)> {
-    named_weights(&Model::load(&dir.join("last"), Device::Cpu).unwrap())
+    load_weights(&dir.join("last"))
 }
 
 fn assert_same_weights(a: &[(String, Tensor)], b: &[(String, Tensor)]) {

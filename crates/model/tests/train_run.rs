@@ -1,5 +1,8 @@
 //! Training runs on tiny synthetic data: resume gives the same weights as an uninterrupted
 //! run, the run's files, the loss, and the optimiser against libtorch's own Adam.
+mod common;
+
+use common::{load_weights, without_timing};
 use priboot_model::adam::{Adam, AdamConfig};
 use priboot_model::batch::synthetic_batches;
 use priboot_model::run::{named_weights, validate, RunState, TrainRunConfig};
@@ -12,10 +15,7 @@ use tch::nn::OptimizerConfig;
 use tch::{Device, Kind, Tensor};
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("priboot-train-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::scratch_dir(&format!("train-{name}"))
 }
 
 /// Lite0 at 32 px: a real backbone (BatchNorm, dropout, stochastic depth) that runs fast.
@@ -43,20 +43,6 @@ fn sources(cfg: &TrainRunConfig) -> (VecSource, VecSource) {
     let train = synthetic_batches(&cfg.model, 2, 4, 40, 11);
     let val = synthetic_batches(&cfg.model, 1, 3, 32, 12);
     (VecSource::new(train), VecSource::new(val))
-}
-
-fn load_weights(dir: &std::path::Path) -> Vec<(String, Tensor)> {
-    named_weights(&Model::load(dir, Device::Cpu).unwrap())
-}
-
-fn without_timing(s: &RunState) -> RunState {
-    let mut s = s.clone();
-    for r in &mut s.history {
-        r.train_seconds = 0.0;
-        r.samples_per_s = 0.0;
-        r.val_seconds = 0.0;
-    }
-    s
 }
 
 #[test]
