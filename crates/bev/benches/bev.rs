@@ -128,6 +128,10 @@ fn main() {
         let resize = time(&frames, 3, |s| {
             black_box(bev.render_network_input_via_resize(s));
         });
+        // As the dataset loader writes them: each frame into the next of 64 slots of a
+        // 38.5 MB batch, which is not in cache; the buffered path (ours) and compositing
+        // straight into the slot (the previous path) alternate pass by pass.
+        let (buffered, unbuffered) = batch_slots(&mut bev, &frames, 40);
         // FNV-1a over the bits of every frame's input: the same value from two versions
         // means they draw identical inputs.
         let mut h = 0xcbf2_9ce4_8422_2325u64;
@@ -156,6 +160,11 @@ fn main() {
             t,
         );
         row("network input via full RGB + area resize + crop", resize);
+        row("direct into a 64-sample batch (ours: buffered)", buffered);
+        row(
+            "direct into a 64-sample batch, unbuffered (previous)",
+            unbuffered,
+        );
         report_difference(&mut bev, &frames);
         println!("checksum of the 50 direct inputs: {h:016x}");
         // BEV_REFERENCE=FILE: writes the 50 inputs there if FILE does not exist, else
@@ -230,6 +239,44 @@ fn main() {
     row("network input via full RGB + area resize + crop", resize);
     row("mask tensor 14x224x224, direct (ours)", masks_net);
     report_difference(&mut bev, &frames);
+}
+
+/// (buffered, unbuffered) times per frame over `reps` alternating passes of 64 frames, each
+/// into its own slot of a 64-sample batch: (median wall of single frames, median CPU per
+/// frame of the passes, least pass).
+fn batch_slots(
+    bev: &mut BevRenderer,
+    frames: &[WorldSnapshot],
+    reps: usize,
+) -> ((f64, f64, f64), (f64, f64, f64)) {
+    const SLOTS: usize = 64;
+    let n = 3 * NET * NET;
+    let mut batch = vec![0f32; SLOTS * n];
+    let mut wall = [Vec::new(), Vec::new()];
+    let mut cpu = [Vec::new(), Vec::new()];
+    for _ in 0..reps {
+        for (v, (wall, cpu)) in wall.iter_mut().zip(&mut cpu).enumerate() {
+            let c0 = thread_cpu_ns();
+            for (slot, s) in batch.chunks_exact_mut(n).zip(frames.iter().cycle()) {
+                let t0 = Instant::now();
+                if v == 0 {
+                    bev.render_network_input_into(s, slot);
+                } else {
+                    bev.render_network_input_unbuffered_into(s, slot);
+                }
+                wall.push(t0.elapsed().as_secs_f64() * 1e3);
+            }
+            black_box(&batch);
+            cpu.push((thread_cpu_ns() - c0) as f64 / 1e6 / SLOTS as f64);
+        }
+    }
+    let mut stats = [(0.0, 0.0, 0.0); 2];
+    for ((wall, cpu), out) in wall.iter_mut().zip(&mut cpu).zip(&mut stats) {
+        wall.sort_by(f64::total_cmp);
+        cpu.sort_by(f64::total_cmp);
+        *out = (wall[wall.len() / 2], cpu[cpu.len() / 2], cpu[0]);
+    }
+    (stats[0], stats[1])
 }
 
 fn row(name: &str, (m, a, l): (f64, f64, f64)) {

@@ -290,11 +290,34 @@ impl BevRenderer {
         out
     }
 
+    ///
+    /// Composites in the renderer's own buffer (which stays in cache from frame to frame)
+    /// and writes `out` once, with streaming stores: `out` is typically a slot of a
+    /// 38.5 MB batch that is not in cache, where filling the background and then blending
+    /// every layer into it cost ~0.06-0.09 ms a frame of cache misses (as much as the
+    /// 100-actor scene's vehicles and arrows together).
     pub fn render_network_input_into(&mut self, snap: &WorldSnapshot, out: &mut [f32]) {
         assert_eq!(out.len(), 3 * NET * NET, "network input is 3x224x224");
-        let scale = std::array::from_fn(|ch| 1.0 / (255.0 * IMAGENET_STD[ch]));
-        let offset = std::array::from_fn(|ch| -IMAGENET_MEAN[ch] / IMAGENET_STD[ch]);
+        let (scale, offset) = Self::normalisation();
+        self.draw_network(snap, None, scale, offset, None);
+        stream_copy(&self.rgb, out);
+    }
+
+    /// As [`Self::render_network_input_into`], compositing straight into `out` (the path
+    /// before the buffered one; the tests check that both give the same bits).
+    #[doc(hidden)]
+    pub fn render_network_input_unbuffered_into(&mut self, snap: &WorldSnapshot, out: &mut [f32]) {
+        assert_eq!(out.len(), 3 * NET * NET, "network input is 3x224x224");
+        let (scale, offset) = Self::normalisation();
         self.draw_network(snap, Some(out), scale, offset, None);
+    }
+
+    /// ImageNet normalisation as `value * scale + offset` per channel of 0..255 values.
+    fn normalisation() -> ([f32; 3], [f32; 3]) {
+        (
+            std::array::from_fn(|ch| 1.0 / (255.0 * IMAGENET_STD[ch])),
+            std::array::from_fn(|ch| -IMAGENET_MEAN[ch] / IMAGENET_STD[ch]),
+        )
     }
 
     /// The directly drawn 224x224 network view as 8-bit RGB (for looking at it).
@@ -317,4 +340,33 @@ impl BevRenderer {
         self.draw_network(snap, None, [1.0; 3], [0.0; 3], Some(&mut out));
         out
     }
+}
+
+/// `dst.copy_from_slice(src)` with non-temporal stores where the target has them: the
+/// destination's lines are written without being read into the cache first (and do not
+/// evict the renderer's buffers).
+fn stream_copy(src: &[f32], dst: &mut [f32]) {
+    assert_eq!(src.len(), dst.len(), "stream_copy lengths");
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_loadu_ps, _mm_sfence, _mm_stream_ps};
+        // Elements before the first 16-byte boundary, and the 4-element groups after it.
+        let head = dst.as_ptr().align_offset(16).min(dst.len());
+        let body = (dst.len() - head) / 4 * 4;
+        dst[..head].copy_from_slice(&src[..head]);
+        let (s, d) = (src[head..].as_ptr(), dst[head..].as_mut_ptr());
+        let mut i = 0;
+        while i < body {
+            // SAFETY: SSE is part of x86-64's baseline; i + 4 <= body <= len - head, so
+            // both accesses lie inside the slices (src and dst have the same length); the
+            // load is unaligned, the store's address is 16-byte aligned (head above).
+            unsafe { _mm_stream_ps(d.add(i), _mm_loadu_ps(s.add(i))) };
+            i += 4;
+        }
+        // SAFETY: SSE baseline; orders the streaming stores before any later store.
+        unsafe { _mm_sfence() };
+        dst[head + body..].copy_from_slice(&src[head + body..]);
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    dst.copy_from_slice(src);
 }
