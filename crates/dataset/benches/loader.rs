@@ -7,6 +7,9 @@
 //! the dense route in the header; once with 30 actors (about what the simulator keeps in
 //! BEV range) and once with 100 (the BEV bench's scene). Reports wall time and the
 //! process's CPU time (user + system, `/proc/self/stat`), since the 2-core VM is shared.
+//!
+//! Arguments select parts: actor counts (`-- 100`), `rgb` or `masks` (`-- 100 rgb`: the
+//! 100-actor RGB rows only); none runs everything.
 
 use priboot_bev::demo;
 use priboot_dataset::{BevInput, Dataset, Loader, LoaderConfig, Maps};
@@ -154,7 +157,16 @@ fn main() {
     let map = Arc::new(Map::from_file(MAP).expect("Town10HD"));
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     println!("dataset loader bench: {LOGS} logs x {FRAMES} frames (Town10HD), {cores} cores");
-    for actors in [30usize, 100] {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let counts: Vec<usize> = args.iter().filter_map(|a| a.parse().ok()).collect();
+    let counts = if counts.is_empty() {
+        vec![30, 100]
+    } else {
+        counts
+    };
+    let only_rgb = args.iter().any(|a| a == "rgb");
+    let only_masks = args.iter().any(|a| a == "masks");
+    for actors in counts {
         let dir = std::env::temp_dir().join(format!(
             "priboot-dataset-bench-{}-{actors}",
             std::process::id()
@@ -216,7 +228,9 @@ fn main() {
             ("masks 14x224x224", BevInput::Masks),
         ] {
             for threads in [1usize, 2] {
-                if input == BevInput::Masks && threads == 2 {
+                if (input == BevInput::Masks && (threads == 2 || only_rgb))
+                    || (input == BevInput::Rgb && only_masks)
+                {
                     continue;
                 }
                 let mut cfg = LoaderConfig::new(64);
