@@ -193,15 +193,15 @@ impl BevRenderer {
     }
 
     /// Draws the layers straight into the 224x224 grid with area coverage and composites
-    /// them in order into `self.rgb` (planar, 0..255). With `masks`, also writes each
+    /// them in order into `rgb`'s target (planar 3x224x224). With `masks`, also writes each
     /// layer's coverage (14x224x224).
     ///
-    /// `dst` (planar 3x224x224) receives `value * scale[ch] + offset[ch]`: compositing is a
-    /// convex combination, so it can run directly on ImageNet-normalised values.
+    /// The RGB target receives `value * scale[ch] + offset[ch]`: compositing is a convex
+    /// combination, so it can run directly on ImageNet-normalised values.
     fn draw_network(
         &mut self,
         snap: &WorldSnapshot,
-        dst: Option<&mut [f32]>,
+        rgb: RgbTarget<'_>,
         scale: [f32; 3],
         offset: [f32; 3],
         mut masks: Option<&mut [f32]>,
@@ -210,18 +210,21 @@ impl BevRenderer {
         self.scene
             .build(&self.statics, snap, &view, &self.config.rules);
         let n = NET * NET;
-        let dst = match dst {
-            Some(d) => d,
-            None => {
+        let mut dst = match rgb {
+            RgbTarget::Into(d) => Some(d),
+            RgbTarget::Own => {
                 self.rgb.resize(3 * n, 0.0);
-                &mut self.rgb[..]
+                Some(&mut self.rgb[..])
             }
+            RgbTarget::None => None,
         };
-        for ch in 0..3 {
-            dst[ch * n..(ch + 1) * n].fill(offset[ch]);
+        if let Some(dst) = dst.as_deref_mut() {
+            for ch in 0..3 {
+                dst[ch * n..(ch + 1) * n].fill(offset[ch]);
+            }
         }
         if let Some(m) = masks.as_deref_mut() {
-            m.iter_mut().for_each(|v| *v = 0.0);
+            m.fill(0.0);
         }
         let shapes = &self.scene.shapes;
         let mut i = 0;
@@ -239,8 +242,11 @@ impl BevRenderer {
             }
             let c8 = self.config.rules.palette.color(layer);
             let col: [f32; 3] = std::array::from_fn(|ch| c8[ch] as f32 * scale[ch] + offset[ch]);
-            let (r, rest) = dst.split_at_mut(n);
-            let (g, b) = rest.split_at_mut(n);
+            let mut planes = dst.as_deref_mut().map(|d| {
+                let (r, rest) = d.split_at_mut(n);
+                let (g, b) = rest.split_at_mut(n);
+                (r, g, b)
+            });
             let mut plane = masks
                 .as_deref_mut()
                 .map(|m| &mut m[layer.index() * n..(layer.index() + 1) * n]);
@@ -248,6 +254,15 @@ impl BevRenderer {
                 let m = match run {
                     Run::Cells(c) => c.len(),
                     Run::Constant(n, _) => n,
+                };
+                if let Some(p) = plane.as_deref_mut() {
+                    match run {
+                        Run::Cells(a) => p[k0..k0 + m].copy_from_slice(a),
+                        Run::Constant(n, a) => p[k0..k0 + n].fill(a),
+                    }
+                }
+                let Some((r, g, b)) = planes.as_mut() else {
+                    return;
                 };
                 let (r, g, b) = (&mut r[k0..k0 + m], &mut g[k0..k0 + m], &mut b[k0..k0 + m]);
                 // Channel by channel, with the colour in locals: loops the compiler vectorises.
@@ -271,12 +286,6 @@ impl BevRenderer {
                         }
                     }
                 }
-                if let Some(p) = plane.as_deref_mut() {
-                    match run {
-                        Run::Cells(a) => p[k0..k0 + m].copy_from_slice(a),
-                        Run::Constant(n, a) => p[k0..k0 + n].fill(a),
-                    }
-                }
             });
         }
     }
@@ -290,16 +299,16 @@ impl BevRenderer {
         out
     }
 
+    /// As [`Self::render_network_input`], into `out` (3x224x224).
     ///
     /// Composites in the renderer's own buffer (which stays in cache from frame to frame)
     /// and writes `out` once, with streaming stores: `out` is typically a slot of a
     /// 38.5 MB batch that is not in cache, where filling the background and then blending
-    /// every layer into it cost ~0.06-0.09 ms a frame of cache misses (as much as the
-    /// 100-actor scene's vehicles and arrows together).
+    /// every layer into it cost ~0.04-0.08 ms a frame in cache misses.
     pub fn render_network_input_into(&mut self, snap: &WorldSnapshot, out: &mut [f32]) {
         assert_eq!(out.len(), 3 * NET * NET, "network input is 3x224x224");
         let (scale, offset) = Self::normalisation();
-        self.draw_network(snap, None, scale, offset, None);
+        self.draw_network(snap, RgbTarget::Own, scale, offset, None);
         stream_copy(&self.rgb, out);
     }
 
@@ -309,7 +318,7 @@ impl BevRenderer {
     pub fn render_network_input_unbuffered_into(&mut self, snap: &WorldSnapshot, out: &mut [f32]) {
         assert_eq!(out.len(), 3 * NET * NET, "network input is 3x224x224");
         let (scale, offset) = Self::normalisation();
-        self.draw_network(snap, Some(out), scale, offset, None);
+        self.draw_network(snap, RgbTarget::Into(out), scale, offset, None);
     }
 
     /// ImageNet normalisation as `value * scale + offset` per channel of 0..255 values.
@@ -322,7 +331,7 @@ impl BevRenderer {
 
     /// The directly drawn 224x224 network view as 8-bit RGB (for looking at it).
     pub fn render_network_rgb(&mut self, snap: &WorldSnapshot) -> RgbImage {
-        self.draw_network(snap, None, [1.0; 3], [0.0; 3], None);
+        self.draw_network(snap, RgbTarget::Own, [1.0; 3], [0.0; 3], None);
         let n = NET * NET;
         let mut img = RgbImage::new(NET, NET);
         for k in 0..n {
@@ -337,9 +346,31 @@ impl BevRenderer {
     /// layer's area coverage in [0, 1], CHW f32 14x224x224, same grid as the network input.
     pub fn render_mask_tensor(&mut self, snap: &WorldSnapshot) -> Vec<f32> {
         let mut out = vec![0f32; LAYER_COUNT * NET * NET];
-        self.draw_network(snap, None, [1.0; 3], [0.0; 3], Some(&mut out));
+        self.render_mask_tensor_into(snap, &mut out);
         out
     }
+
+    /// As [`Self::render_mask_tensor`], into `out` (14x224x224), without compositing the
+    /// RGB view nobody reads (the loader's mask samples: no 2.8 MB tensor allocated,
+    /// zeroed and copied per sample).
+    pub fn render_mask_tensor_into(&mut self, snap: &WorldSnapshot, out: &mut [f32]) {
+        assert_eq!(
+            out.len(),
+            LAYER_COUNT * NET * NET,
+            "mask tensor is 14x224x224"
+        );
+        self.draw_network(snap, RgbTarget::None, [1.0; 3], [0.0; 3], Some(out));
+    }
+}
+
+/// Where [`BevRenderer::draw_network`] composites the RGB view.
+enum RgbTarget<'a> {
+    /// The caller's planar 3x224x224 buffer.
+    Into(&'a mut [f32]),
+    /// The renderer's own buffer (`BevRenderer::rgb`).
+    Own,
+    /// Nowhere: only the masks are wanted.
+    None,
 }
 
 /// `dst.copy_from_slice(src)` with non-temporal stores where the target has them: the

@@ -1,7 +1,8 @@
 //! The network input's bits stay what they were: on the BEV bench's 100-actor Town10HD
 //! scene (the 50 frames of `cargo bench -p priboot-bev -- direct`), the buffered drawing
 //! equals compositing straight into the output, and the frames' checksum is the one every
-//! version since 5b1c40c printed. Speed work on the direct path must keep both.
+//! version since 5b1c40c printed; the mask tensors' checksum is 16347dd's. Speed work on
+//! the direct path must keep these.
 
 use priboot_bev::{demo, BevConfig, BevRenderer, Preset, NET};
 use priboot_map::Map;
@@ -85,4 +86,29 @@ fn shifted_and_turned_egos_draw_the_same_bits_both_ways() {
             assert!(bits(&out) == bits(&plain), "{preset:?} frame {k}");
         }
     }
+}
+
+/// FNV-1a over the bits of the 50 frames' 14x224x224 mask tensors (every 5th frame), as
+/// commit 16347dd draws them.
+const MASK_CHECKSUM: u64 = 0xb05d_b7d2_98eb_5612;
+
+#[test]
+fn mask_tensor_bits_are_unchanged_on_the_100_actor_scene() {
+    let map = Map::from_file(MAP).expect("Town10HD from ../shared/data");
+    let frames = bench_frames(&map);
+    let mut bev = BevRenderer::new(&map, BevConfig::new(Preset::Faithful));
+    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    let mut into = vec![f32::NAN; 14 * NET * NET];
+    for s in frames.iter().step_by(5) {
+        let m = bev.render_mask_tensor(s);
+        // The loader's path: into a used buffer, without the RGB view.
+        bev.render_mask_tensor_into(s, &mut into);
+        assert!(bits(&m) == bits(&into), "render_mask_tensor_into differs");
+        for v in &m {
+            for byte in v.to_bits().to_le_bytes() {
+                h = (h ^ byte as u64).wrapping_mul(0x100_0000_01b3);
+            }
+        }
+    }
+    assert_eq!(h, MASK_CHECKSUM, "checksum of the mask tensors: {h:016x}");
 }

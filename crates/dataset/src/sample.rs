@@ -147,7 +147,7 @@ impl SampleRenderer {
             .expect("the loader builds every town's layers before drawing");
         match input {
             BevInput::Rgb => r.render_network_input_into(snap, out),
-            BevInput::Masks => out.copy_from_slice(&r.render_mask_tensor(snap)),
+            BevInput::Masks => r.render_mask_tensor_into(snap, out),
         }
     }
 }
