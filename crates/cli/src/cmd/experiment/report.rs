@@ -221,12 +221,15 @@ pub fn write(r: &ReportInput<'_>) -> anyhow::Result<String> {
         }
     }
     if !overall.is_empty() {
-        let values: Vec<Vec<f64>> = overall.iter().map(|o| vec![o.ds, o.irs]).collect();
-        figures::bar_chart(&values, &fig_dir.join("ds_irs.png"))?;
+        let bars: Vec<(String, f64, f64)> = overall
+            .iter()
+            .map(|o| (o.label.clone(), o.ds, o.irs))
+            .collect();
+        figures::ds_irs(&bars, &fig_dir.join("ds_irs.png"))?;
         let _ = writeln!(
             md,
             "\n![DS and IRS per agent](figures/ds_irs.png)\n\nDS ({}) and IRS ({}) over all held-out \
-             towns, axis 0–100 (grid every 20), agents left to right: {}.\n",
+             towns, axis 0–100, agents left to right: {}.\n",
             figures::COLORS[0].0,
             figures::COLORS[1].0,
             overall
@@ -238,7 +241,7 @@ pub fn write(r: &ReportInput<'_>) -> anyhow::Result<String> {
     }
 
     let _ = writeln!(md, "## Validation loss\n");
-    let mut curves = Vec::new();
+    let mut curves: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
     let mut legend = Vec::new();
     for (label, csv) in &r.curves {
         let c = read_val_curve(csv)?;
@@ -249,20 +252,20 @@ pub fn write(r: &ReportInput<'_>) -> anyhow::Result<String> {
             .unwrap_or_else(|| "no epoch".into());
         legend.push(format!(
             "{}: {label} ({} epochs, {best}; `{}`)",
-            figures::COLORS[curves.len() % figures::COLORS.len()].0,
+            figures::COLORS[legend.len() % figures::COLORS.len()].0,
             c.len(),
             rel(r.out, csv)
         ));
-        curves.push(c);
+        curves.push((label.clone(), c));
     }
     if curves.is_empty() {
         let _ = writeln!(md, "No training run: no curves.\n");
     } else {
-        let (lo, hi) = figures::line_plot(&curves, &fig_dir.join("val_loss.png"))?;
+        let (lo, hi) = figures::val_loss(&curves, &fig_dir.join("val_loss.png"))?;
         let _ = writeln!(
             md,
             "![validation loss per epoch](figures/val_loss.png)\n\nValidation loss per epoch, y from \
-             {lo:.4} to {hi:.4} (grid every fifth):\n"
+             {lo:.4} to {hi:.4}:\n"
         );
         for l in legend {
             let _ = writeln!(md, "- {l}");
