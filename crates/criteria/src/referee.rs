@@ -6,7 +6,7 @@ use crate::criteria::collision::CollisionTest;
 use crate::criteria::in_route::InRouteTest;
 use crate::criteria::min_speed::MinimumSpeedRouteTest;
 use crate::criteria::outside_route_lanes::OutsideRouteLanesTest;
-use crate::criteria::red_light::{prepare_light, RunningRedLightTest};
+use crate::criteria::red_light::{prepare_light, zone_light, RunningRedLightTest};
 use crate::criteria::route_completion::RouteCompletionTest;
 use crate::criteria::route_timeout::RouteTimeout;
 use crate::criteria::scenario_timeout::ScenarioTimeoutTest;
@@ -19,7 +19,7 @@ use crate::input::{LightState, ScenarioHook, TickInput};
 use crate::network::{MapNetwork, RoadNetwork};
 use crate::route::RoutePath;
 use crate::signals::{signals_from_map, MapSignals, StopSignSpec, TrafficLightSpec, TriggerVolume};
-use priboot_map::{LaneType, Location, Map, Transform};
+use priboot_map::{LaneType, Map, Transform};
 use priboot_scoring::messages::{self, round_to};
 use priboot_scoring::results::{InfractionLists, RouteMeta, RouteRecord, RouteScores};
 use priboot_scoring::{Event, InfractionKind};
@@ -484,48 +484,34 @@ impl<N: RoadNetwork> RouteCriteria<N> {
         }
     }
 
-    /// PRIBOOT's `check_tl_state`: the first light whose area centre is within 5 m and one of
-    /// whose stop waypoints shares road and lane with the waypoint under the ego's tail
-    /// (ego − (extent.x + 1 m) along its heading), facing the same way.
+    /// PRIBOOT's `check_tl_state` on the referee's lights ([`zone_light`]).
     fn light_zone(&self, input: &TickInput<'_>) -> Option<LightZone> {
-        const ZONE_DISTANCE_M: f64 = 5.0;
         let ego = &input.ego_transform;
-        let loc = ego.location;
-        let mut near = self
-            .red
-            .lights()
+        let light = zone_light(
+            self.red.lights(),
+            &ego.location,
+            &ego.forward(),
+            input.ego_extent.x,
+            |tail| {
+                self.net
+                    .waypoint(tail, LaneType::DRIVING)
+                    .map(|w| (w.road_id, w.lane_id))
+            },
+        )?;
+        let state = input
+            .traffic_lights
             .iter()
-            .filter(|l| l.centre.distance(&loc) <= ZONE_DISTANCE_M)
-            .peekable();
-        near.peek()?;
-        let f = ego.forward();
-        let back = input.ego_extent.x + 1.0;
-        let tail = Location::new(loc.x - back * f.x, loc.y - back * f.y, loc.z - back * f.z);
-        let tail_wp = self.net.waypoint(&tail, LaneType::DRIVING)?;
-        for light in near {
-            let hit = light.stop_waypoints.iter().any(|wp| {
-                wp.road_id == tail_wp.road_id
-                    && wp.lane_id == tail_wp.lane_id
-                    && crate::geom::dot(&f, &wp.transform.forward()) > 0.0
-            });
-            if hit {
-                let state = input
-                    .traffic_lights
-                    .iter()
-                    .find(|(id, _)| *id == light.spec.id)
-                    .map(|(_, s)| *s)
-                    .unwrap_or(LightState::Unknown);
-                let state = match state {
-                    LightState::Red | LightState::Yellow => state,
-                    _ => LightState::Green,
-                };
-                return Some(LightZone {
-                    id: light.spec.id,
-                    state,
-                });
-            }
-        }
-        None
+            .find(|(id, _)| *id == light.spec.id)
+            .map(|(_, s)| *s)
+            .unwrap_or(LightState::Unknown);
+        let state = match state {
+            LightState::Red | LightState::Yellow => state,
+            _ => LightState::Green,
+        };
+        Some(LightZone {
+            id: light.spec.id,
+            state,
+        })
     }
 
     fn scenario_event(&mut self, kind: InfractionKind, t: f64) -> Infraction {
@@ -671,6 +657,7 @@ mod tests {
     use super::*;
     use crate::input::CollisionEvent;
     use crate::testnet::{pose, StraightRoad};
+    use priboot_map::Location;
     use priboot_scoring::{score_route, ScoringRules};
 
     type Referee = RouteCriteria<StraightRoad>;
@@ -1072,6 +1059,7 @@ mod tests {
 mod light_zone_tests {
     use super::*;
     use crate::testnet::{pose, StraightRoad};
+    use priboot_map::Location;
 
     /// The criteria of a straight-road route from x = `start_x`, light 42 at its end.
     fn with_light_42(start_x: f64) -> RouteCriteria<StraightRoad> {

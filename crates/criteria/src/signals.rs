@@ -77,29 +77,11 @@ pub fn signals_from_map(map: &Map) -> MapSignals {
         for sig in &road.signals {
             if sig.kind == TRAFFIC_LIGHT || sig.kind == STOP {
                 records.push((road, sig));
-                for &(a, b) in &sig.validity {
-                    for lane in a.min(b)..=a.max(b) {
-                        if lane != 0 {
-                            governed
-                                .entry(sig.id.clone())
-                                .or_default()
-                                .push((road.id, lane, sig.s));
-                        }
-                    }
-                }
+                govern(&mut governed, &sig.id, road.id, &sig.validity, sig.s);
             }
         }
         for r in &road.signal_references {
-            for &(a, b) in &r.validity {
-                for lane in a.min(b)..=a.max(b) {
-                    if lane != 0 {
-                        governed
-                            .entry(r.id.clone())
-                            .or_default()
-                            .push((road.id, lane, r.s));
-                    }
-                }
-            }
+            govern(&mut governed, &r.id, road.id, &r.validity, r.s);
         }
     }
     let mut out = MapSignals::default();
@@ -183,6 +165,27 @@ pub fn signals_from_map(map: &Map) -> MapSignals {
         }
     }
     out
+}
+
+/// Records every lane of `validity` (from–to lane id ranges, lane 0 skipped) on `road` at
+/// `s` as governed by signal `id`.
+fn govern(
+    governed: &mut BTreeMap<String, Vec<(u32, i32, f64)>>,
+    id: &str,
+    road: u32,
+    validity: &[(i32, i32)],
+    s: f64,
+) {
+    for &(a, b) in validity {
+        for lane in a.min(b)..=a.max(b) {
+            if lane != 0 {
+                governed
+                    .entry(id.to_string())
+                    .or_default()
+                    .push((road, lane, s));
+            }
+        }
+    }
 }
 
 /// For each governed lane position, the driving-lane waypoint just before the junction it

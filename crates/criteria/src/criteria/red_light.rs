@@ -1,4 +1,14 @@
-//! RunningRedLightTest: the ego's tail crosses a red light's stop line.
+//! RunningRedLightTest: the ego's tail crosses a red light's stop line; and PRIBOOT's
+//! traffic-light zone ([`zone_light`]), the authors' `check_tl_state` in their modified copy
+//! of this test.
+//!
+//! The two rules differ on purpose and are not merged: the infraction follows Leaderboard 2.0
+//! (lb2_scoring.md: red only, lights within [`DISTANCE_LIGHT_M`] = 15 m, the tail *segment*
+//! crossing the stop line, the same light not counted twice in a row), the zone follows the
+//! original PRIBOOT (priboot_facts.md §5.5: any colour, lights within [`ZONE_DISTANCE_M`] =
+//! 5 m, only the lane under the far tail point, no crossing). What they share is the lane
+//! test on the stop waypoints: the waypoint `extent.x + 1` m behind the ego on the same road
+//! and lane as a stop waypoint, both facing the same way.
 
 use crate::geom::{dot, rotate_yaw, segments_intersect_2d};
 use crate::input::LightState;
@@ -8,6 +18,8 @@ use priboot_map::{LaneType, Location, Transform, Waypoint};
 
 /// Only lights whose trigger-volume centre is this close are checked.
 pub const DISTANCE_LIGHT_M: f64 = 15.0;
+/// PRIBOOT's zone radius around a light's area centre, metres (facts §5.5).
+pub const ZONE_DISTANCE_M: f64 = 5.0;
 /// Walking limit when advancing stop waypoints to the junction (a ring road has none).
 const MAX_ADVANCE_STEPS: usize = 10_000;
 
@@ -63,6 +75,57 @@ pub fn prepare_light(spec: &TrafficLightSpec, net: &dyn RoadNetwork) -> Prepared
         centre,
         stop_waypoints,
     }
+}
+
+/// A light as PRIBOOT's zone test reads it: the referee's [`PreparedLight`], or the agent's
+/// view of a simulated light (`priboot-agents`, `priboot::light`).
+pub trait ZoneLight {
+    /// World location of the trigger volume's centre.
+    fn area_centre(&self) -> Location;
+    /// (road id, lane id, lane forward) of each stop waypoint.
+    fn stop_lanes(&self) -> impl Iterator<Item = (u32, i32, Location)> + '_;
+}
+
+impl ZoneLight for PreparedLight {
+    fn area_centre(&self) -> Location {
+        self.centre
+    }
+
+    fn stop_lanes(&self) -> impl Iterator<Item = (u32, i32, Location)> + '_ {
+        self.stop_waypoints
+            .iter()
+            .map(|wp| (wp.road_id, wp.lane_id, wp.transform.forward()))
+    }
+}
+
+/// PRIBOOT's `check_tl_state` (facts §5.5): the first of `lights` whose area centre is within
+/// [`ZONE_DISTANCE_M`] of `ego` and one of whose stop lanes is the lane under the tail point
+/// (`ego − (extent_x + 1 m)·forward`), facing the same way (`forward · lane forward > 0`).
+/// `tail_lane` gives the (road, lane) of the driving-lane waypoint at a point; it is asked
+/// only when some light is near.
+pub fn zone_light<'a, L: ZoneLight>(
+    lights: &'a [L],
+    ego: &Location,
+    forward: &Location,
+    extent_x: f64,
+    tail_lane: impl FnOnce(&Location) -> Option<(u32, i32)>,
+) -> Option<&'a L> {
+    let mut near = lights
+        .iter()
+        .filter(|l| l.area_centre().distance(ego) <= ZONE_DISTANCE_M)
+        .peekable();
+    near.peek()?;
+    let back = extent_x + 1.0;
+    let tail = Location::new(
+        ego.x - back * forward.x,
+        ego.y - back * forward.y,
+        ego.z - back * forward.z,
+    );
+    let (road, lane) = tail_lane(&tail)?;
+    near.find(|l| {
+        l.stop_lanes()
+            .any(|(r, ln, f)| r == road && ln == lane && dot(forward, &f) > 0.0)
+    })
 }
 
 #[derive(Debug, Clone)]
