@@ -129,9 +129,9 @@ fn main() {
             black_box(bev.render_network_input_via_resize(s));
         });
         // As the dataset loader writes them: each frame into the next of 64 slots of a
-        // 38.5 MB batch, which is not in cache; the buffered path (ours) and compositing
-        // straight into the slot (the previous path) alternate pass by pass.
-        let (buffered, unbuffered) = batch_slots(&mut bev, &frames, 40);
+        // 38.5 MB batch, which is not in cache; the streamed path (the loader's) and
+        // compositing in place (the path above) alternate pass by pass.
+        let (streamed, in_place) = batch_slots(&mut bev, &frames, 40);
         // FNV-1a over the bits of every frame's input: the same value from two versions
         // means they draw identical inputs.
         let mut h = 0xcbf2_9ce4_8422_2325u64;
@@ -160,11 +160,11 @@ fn main() {
             t,
         );
         row("network input via full RGB + area resize + crop", resize);
-        row("direct into a 64-sample batch (ours: buffered)", buffered);
         row(
-            "direct into a 64-sample batch, unbuffered (previous)",
-            unbuffered,
+            "direct into a 64-sample batch, streamed (loader's)",
+            streamed,
         );
+        row("direct into a 64-sample batch, in place", in_place);
         report_difference(&mut bev, &frames);
         println!("checksum of the 50 direct inputs: {h:016x}");
         // BEV_REFERENCE=FILE: writes the 50 inputs there if FILE does not exist, else
@@ -241,7 +241,7 @@ fn main() {
     report_difference(&mut bev, &frames);
 }
 
-/// (buffered, unbuffered) times per frame over `reps` alternating passes of 64 frames, each
+/// (streamed, in place) times per frame over `reps` alternating passes of 64 frames, each
 /// into its own slot of a 64-sample batch: (median wall of single frames, median CPU per
 /// frame of the passes, least pass).
 fn batch_slots(
@@ -260,9 +260,9 @@ fn batch_slots(
             for (slot, s) in batch.chunks_exact_mut(n).zip(frames.iter().cycle()) {
                 let t0 = Instant::now();
                 if v == 0 {
-                    bev.render_network_input_into(s, slot);
+                    bev.render_network_input_streamed_into(s, slot);
                 } else {
-                    bev.render_network_input_unbuffered_into(s, slot);
+                    bev.render_network_input_into(s, slot);
                 }
                 wall.push(t0.elapsed().as_secs_f64() * 1e3);
             }

@@ -299,26 +299,25 @@ impl BevRenderer {
         out
     }
 
-    /// As [`Self::render_network_input`], into `out` (3x224x224).
-    ///
-    /// Composites in the renderer's own buffer (which stays in cache from frame to frame)
-    /// and writes `out` once, with streaming stores: `out` is typically a slot of a
-    /// 38.5 MB batch that is not in cache, where filling the background and then blending
-    /// every layer into it cost ~0.04-0.08 ms a frame in cache misses.
+    /// As [`Self::render_network_input`], into `out` (3x224x224), compositing in place.
     pub fn render_network_input_into(&mut self, snap: &WorldSnapshot, out: &mut [f32]) {
+        assert_eq!(out.len(), 3 * NET * NET, "network input is 3x224x224");
+        let (scale, offset) = Self::normalisation();
+        self.draw_network(snap, RgbTarget::Into(out), scale, offset, None);
+    }
+
+    /// As [`Self::render_network_input_into`] (the same bits), for an `out` that is not in
+    /// cache, such as a slot of the dataset loader's 38.5 MB batch: composites in the
+    /// renderer's own buffer (which stays in cache from frame to frame) and writes `out`
+    /// once, with streaming stores. Filling the background and blending every layer in
+    /// such an `out` costs ~0.04-0.06 ms a frame more in cache misses (`cargo bench -p
+    /// priboot-bev -- direct`, batch rows); into a buffer that is in cache (one reused
+    /// buffer) the extra copy makes this path the slower one.
+    pub fn render_network_input_streamed_into(&mut self, snap: &WorldSnapshot, out: &mut [f32]) {
         assert_eq!(out.len(), 3 * NET * NET, "network input is 3x224x224");
         let (scale, offset) = Self::normalisation();
         self.draw_network(snap, RgbTarget::Own, scale, offset, None);
         stream_copy(&self.rgb, out);
-    }
-
-    /// As [`Self::render_network_input_into`], compositing straight into `out` (the path
-    /// before the buffered one; the tests check that both give the same bits).
-    #[doc(hidden)]
-    pub fn render_network_input_unbuffered_into(&mut self, snap: &WorldSnapshot, out: &mut [f32]) {
-        assert_eq!(out.len(), 3 * NET * NET, "network input is 3x224x224");
-        let (scale, offset) = Self::normalisation();
-        self.draw_network(snap, RgbTarget::Into(out), scale, offset, None);
     }
 
     /// ImageNet normalisation as `value * scale + offset` per channel of 0..255 values.

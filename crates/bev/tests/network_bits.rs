@@ -1,6 +1,6 @@
 //! The network input's bits stay what they were: on the BEV bench's 100-actor Town10HD
-//! scene (the 50 frames of `cargo bench -p priboot-bev -- direct`), the buffered drawing
-//! equals compositing straight into the output, and the frames' checksum is the one every
+//! scene (the 50 frames of `cargo bench -p priboot-bev -- direct`), the streamed drawing
+//! (the loader's) equals compositing in place, and the frames' checksum is the one every
 //! version since 5b1c40c printed; the mask tensors' checksum is 16347dd's. Speed work on
 //! the direct path must keep these.
 
@@ -52,12 +52,9 @@ fn network_input_bits_are_unchanged_on_the_100_actor_scene() {
     for (k, s) in frames.iter().enumerate() {
         let at = if k % 2 == 0 { 0 } else { n + 1 };
         let out = &mut slots[at..at + n];
-        bev.render_network_input_into(s, out);
-        bev.render_network_input_unbuffered_into(s, &mut plain);
-        assert!(
-            bits(out) == bits(&plain),
-            "frame {k}: buffered != unbuffered"
-        );
+        bev.render_network_input_streamed_into(s, out);
+        bev.render_network_input_into(s, &mut plain);
+        assert!(bits(out) == bits(&plain), "frame {k}: streamed != in place");
         for v in out.iter() {
             for byte in v.to_bits().to_le_bytes() {
                 h = (h ^ byte as u64).wrapping_mul(0x100_0000_01b3);
@@ -81,8 +78,8 @@ fn shifted_and_turned_egos_draw_the_same_bits_both_ways() {
             let mut s = s.clone();
             s.ego.pose.yaw_deg += -10.0 + 3.3 * (k % 7) as f64;
             s.ego.pose.location.x += 0.13 * k as f64 - 1.0;
-            bev.render_network_input_into(&s, &mut out);
-            bev.render_network_input_unbuffered_into(&s, &mut plain);
+            bev.render_network_input_streamed_into(&s, &mut out);
+            bev.render_network_input_into(&s, &mut plain);
             assert!(bits(&out) == bits(&plain), "{preset:?} frame {k}");
         }
     }

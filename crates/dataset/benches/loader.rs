@@ -208,14 +208,17 @@ fn main() {
                 .expect("open")
                 .read_all()
                 .expect("read");
-            let mut r = loader.renderer();
+            let mut rs = loader.renderer();
+            let r = rs.renderer("Town10HD").expect("Town10HD's layers");
             let mut buf = vec![0f32; 3 * 224 * 224];
+            // One reused (cached) buffer, so in place: the drawing without the batch's
+            // cache misses, which the loader's rows include.
             for f in snaps.iter().take(20) {
-                r.draw("Town10HD", &f.snapshot, BevInput::Rgb, &mut buf);
+                r.render_network_input_into(&f.snapshot, &mut buf);
             }
             let c0 = thread_cpu_s();
             for f in &snaps {
-                r.draw("Town10HD", &f.snapshot, BevInput::Rgb, &mut buf);
+                r.render_network_input_into(&f.snapshot, &mut buf);
             }
             println!(
                 "  BEV drawing alone (RGB 224, one thread): {:.3} ms CPU/frame; decoding alone: {:.3} ms CPU/frame",

@@ -140,13 +140,15 @@ impl SampleRenderer {
         self.renderers.get_mut(town)
     }
 
-    /// Draws `snap` as the network input into `out` ([channels, 224, 224]).
+    /// Draws `snap` as the network input into `out` ([channels, 224, 224]), a slot of a
+    /// batch: RGB with streaming stores (`render_network_input_streamed_into`), masks in
+    /// place.
     pub fn draw(&mut self, town: &str, snap: &WorldSnapshot, input: BevInput, out: &mut [f32]) {
         let r = self
             .renderer(town)
             .expect("the loader builds every town's layers before drawing");
         match input {
-            BevInput::Rgb => r.render_network_input_into(snap, out),
+            BevInput::Rgb => r.render_network_input_streamed_into(snap, out),
             BevInput::Masks => r.render_mask_tensor_into(snap, out),
         }
     }
