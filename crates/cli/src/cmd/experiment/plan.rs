@@ -13,8 +13,8 @@ const SMALL_VAL_BATCH_STRIDE: usize = 8;
 /// The sizes of the experiment.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Scale {
-    /// Two CPU cores, under an hour (training three networks included): short routes, Lite0,
-    /// one epoch.
+    /// Two CPU cores, under an hour (training three networks included): short routes, Lite0
+    /// with stages 0–5 frozen, 4 epochs of 2,048 samples (w/ masks, from scratch: 1).
     Small,
     /// One GPU, sized like the paper: 20 long training routes (~700k frames), validation
     /// routes 0–9 in the held-out towns, B0, the original recipe.
