@@ -3,12 +3,14 @@
 //! ([`font`]), so the PNG alone can be read and no font file or system font is needed.
 //!
 //! Used by the experiment report (`priboot experiment paper`) and by the training run's
-//! `curves.png` (`priboot-model`).
+//! `curves.png` (`priboot-model`). [`overlay`] labels figures drawn elsewhere (the route
+//! replays' trajectory plots, the town map): legend, scale bar, north/axes hint, text.
 
 pub mod font;
+pub mod overlay;
 
 use std::path::{Path, PathBuf};
-use tiny_skia::{Color, Paint, PathBuilder, Pixmap, Rect, Stroke, StrokeDash, Transform};
+use tiny_skia::{Color, Paint, PathBuilder, Pixmap, Stroke, StrokeDash, Transform};
 
 /// Series colours, in order, with the names a caption can use for them.
 pub const COLORS: [(&str, [u8; 3]); 6] = [
@@ -308,8 +310,9 @@ enum Swatch {
     Dashed,
 }
 
+/// Which point of a text line its x position names.
 #[derive(Clone, Copy, Debug, PartialEq)]
-enum Anchor {
+pub enum Anchor {
     Left,
     Centre,
     Right,
@@ -471,10 +474,7 @@ impl<'p> Canvas<'p> {
     }
 
     fn rect(&mut self, x: f32, y: f32, w: f32, h: f32, rgb: [u8; 3]) {
-        if let Some(r) = Rect::from_xywh(x, y, w, h) {
-            self.pm
-                .fill_rect(r, &paint(rgb, false), Transform::identity(), None);
-        }
+        overlay::fill_rect(&mut self.pm, x, y, w, h, rgb);
     }
 
     fn line(&mut self, pts: &[(f32, f32)], rgb: [u8; 3], width: f32, dashed: bool) {
@@ -511,23 +511,7 @@ impl<'p> Canvas<'p> {
 
     /// `s` with its top at `y`, anchored at `x`.
     fn text(&mut self, s: &str, x: f32, y: f32, scale: f32, rgb: [u8; 3], anchor: Anchor) {
-        let left = match anchor {
-            Anchor::Left => x,
-            Anchor::Centre => x - text_width(s, scale) / 2.0,
-            Anchor::Right => x - text_width(s, scale),
-        }
-        .round();
-        for (i, ch) in s.chars().enumerate() {
-            let cx = left + (i as u32 * font::ADVANCE) as f32 * scale;
-            for (row, bits) in font::glyph(ch).iter().enumerate() {
-                for col in 0..font::GLYPH_W {
-                    if bits & (1 << (font::GLYPH_W - 1 - col)) != 0 {
-                        let (px, py) = (cx + col as f32 * scale, y.round() + row as f32 * scale);
-                        self.rect(px, py, scale, scale, rgb);
-                    }
-                }
-            }
-        }
+        overlay::text(&mut self.pm, s, x, y, scale, rgb, anchor);
     }
 
     /// `s` at the text scale if it fits in `max_w`, else at scale 1, else cut with "..".
