@@ -346,7 +346,7 @@ pub fn axes_hint(pm: &mut Pixmap, x: f32, y: f32, style: &Style) -> Option<Rect>
     arrow(pm, (ox, oy), (ox + 11.0 * s, oy), s, width, ink);
     arrow(pm, (ox, oy), (ox, oy + 10.0 * s), s, width, ink);
     text(pm, "x", ox + 13.0 * s, oy - 4.5 * s, s, ink, Anchor::Left);
-    text(pm, "y", ox + 2.5 * s, oy + 4.0 * s, s, ink, Anchor::Left);
+    text(pm, "y", ox + 3.5 * s, oy + 4.0 * s, s, ink, Anchor::Left);
     Rect::from_xywh(x, y, w, h)
 }
 

@@ -1,9 +1,14 @@
-//! Per-route replay files: a top-down trajectory plot (PNG) with infractions marked, and a
-//! GIF of the BEV when frames were recorded.
+//! Per-route replay files: a top-down trajectory plot (PNG) with infractions marked, titled,
+//! with a legend and a metres scale bar (labels by `priboot-plot`'s overlay), and a GIF of
+//! the BEV when frames were recorded.
 
 use crate::runner::RouteRun;
 use crate::world::MapContext;
 use priboot_map::LaneType;
+use priboot_plot::overlay::{
+    self, axes_hint_size, legend_layout, Key, LegendEntry, LegendLayout, ScaleBar, Style,
+};
+use priboot_plot::{text_width, Anchor};
 use priboot_routes::DenseRoute;
 use priboot_scoring::InfractionKind;
 use std::path::Path;
@@ -34,8 +39,139 @@ pub fn write_replay(
     Ok(())
 }
 
-/// Lanes (grey), route (blue), driven trajectory (green), infractions (red: collisions,
-/// orange: lights and stops, magenta: the rest).
+/// Driving lanes under the route, as drawn.
+const LANE_RGB: [u8; 3] = [215, 215, 215];
+const ROUTE_RGB: [u8; 3] = [40, 90, 230];
+const DRIVEN_RGB: [u8; 3] = [20, 160, 60];
+const START_RGB: [u8; 3] = [0, 0, 0];
+const FRAME_RGB: [u8; 3] = [170, 170, 170];
+
+/// The marker colour of an infraction: red collisions, orange lights and stop signs,
+/// magenta the rest.
+fn marker_rgb(kind: InfractionKind) -> [u8; 3] {
+    match kind {
+        InfractionKind::CollisionPedestrian
+        | InfractionKind::CollisionVehicle
+        | InfractionKind::CollisionLayout => [220, 20, 20],
+        InfractionKind::RedLight | InfractionKind::StopSign => [240, 140, 0],
+        _ => [200, 0, 200],
+    }
+}
+
+/// The legend's name of an infraction kind.
+fn kind_label(kind: InfractionKind) -> &'static str {
+    match kind {
+        InfractionKind::CollisionLayout => "collision: layout",
+        InfractionKind::CollisionPedestrian => "collision: pedestrian",
+        InfractionKind::CollisionVehicle => "collision: vehicle",
+        InfractionKind::RedLight => "red light",
+        InfractionKind::StopSign => "stop sign",
+        InfractionKind::OutsideRouteLanes => "outside route lanes",
+        InfractionKind::MinSpeed => "min speed",
+        InfractionKind::YieldToEmergencyVehicle => "yield to emergency vehicle",
+        InfractionKind::ScenarioTimeout => "scenario timeout",
+        InfractionKind::RouteDeviation => "route deviation",
+        InfractionKind::AgentBlocked => "agent blocked",
+        InfractionKind::RouteTimeout => "route timeout",
+    }
+}
+
+/// The labels around the plot: title, scores line, legend.
+struct Labels {
+    title: String,
+    subtitle: String,
+    legend: Vec<LegendEntry>,
+}
+
+/// Where [`decorate`] put things (the tests check the pixels there).
+#[derive(Debug)]
+#[cfg_attr(not(test), allow(dead_code))]
+struct Decorated {
+    /// Top-left of the map area in the figure.
+    area_at: (u32, u32),
+    /// Bottom of the title band and top of the legend band.
+    title_bottom: f32,
+    legend_top: f32,
+    legend: LegendLayout,
+    scale_bar: Option<ScaleBar>,
+}
+
+/// The map area `area` (at `px_per_m`) with a title band above it and the legend, a metres
+/// scale bar and the north/axes hint below it, on white.
+fn decorate(area: &Pixmap, px_per_m: f64, labels: &Labels) -> Result<(Pixmap, Decorated), String> {
+    let style = Style::light(Style::scale_for(area.width().max(area.height())));
+    let s = style.scale;
+    let big = Style {
+        scale: s + 1.0,
+        ..style
+    };
+    let pad = style.pad();
+    let w = [
+        area.width() as f32 + 2.0 * pad,
+        text_width(&labels.title, big.scale) + 2.0 * pad,
+        text_width(&labels.subtitle, s) + 2.0 * pad,
+        240.0 * s,
+    ]
+    .into_iter()
+    .fold(0.0, f32::max)
+    .ceil();
+    let legend_l = legend_layout(&labels.legend, &style, w - 2.0 * pad);
+    let (hint_w, hint_h) = axes_hint_size(&style);
+    let title_h = pad + big.line_h() + 2.0 * s + style.line_h() + pad;
+    let bottom_h = pad + legend_l.height + pad + style.line_h().max(hint_h) + 2.0 * pad;
+    let left = ((w - area.width() as f32) / 2.0).floor() as u32;
+    let right = w as u32 - area.width() - left;
+    let mut pm = overlay::extend(
+        area,
+        left,
+        title_h.ceil() as u32,
+        right,
+        bottom_h.ceil() as u32,
+        [255, 255, 255],
+    )
+    .ok_or("plot too large")?;
+    let top = title_h.ceil();
+    // A thin frame round the map area.
+    let (aw, ah) = (area.width() as f32, area.height() as f32);
+    let l = left as f32;
+    overlay::fill_rect(&mut pm, l - 1.0, top - 1.0, aw + 2.0, 1.0, FRAME_RGB);
+    overlay::fill_rect(&mut pm, l - 1.0, top + ah, aw + 2.0, 1.0, FRAME_RGB);
+    overlay::fill_rect(&mut pm, l - 1.0, top - 1.0, 1.0, ah + 2.0, FRAME_RGB);
+    overlay::fill_rect(&mut pm, l + aw, top - 1.0, 1.0, ah + 2.0, FRAME_RGB);
+    let ink = style.ink;
+    overlay::text(
+        &mut pm,
+        &labels.title,
+        pad,
+        pad,
+        big.scale,
+        ink,
+        Anchor::Left,
+    );
+    let sub_y = pad + big.line_h() + 2.0 * s;
+    overlay::text(&mut pm, &labels.subtitle, pad, sub_y, s, ink, Anchor::Left);
+    let legend_top = top + ah + pad;
+    let legend = overlay::legend(&mut pm, &labels.legend, 0.0, legend_top, w, &style);
+    let row_y = legend_top + legend.height + pad;
+    let max_bar = (w - hint_w - 6.0 * pad) * 0.5;
+    let scale_bar = overlay::scale_bar(&mut pm, pad, row_y, px_per_m, max_bar, &style);
+    overlay::axes_hint(&mut pm, w - pad - hint_w, row_y, &style);
+    Ok((
+        pm,
+        Decorated {
+            area_at: (left, top as u32),
+            title_bottom: top,
+            legend_top,
+            legend,
+            scale_bar,
+        },
+    ))
+}
+
+/// The route's trajectory plot: lanes (grey), route (blue, its start a black dot), driven
+/// trajectory (green), infractions (red: collisions, orange: lights and stops, magenta: the
+/// rest), under a title (route id, town; DS, RC, IP, status) and over a legend of exactly
+/// what is drawn, a metres scale bar and the north/axes hint.
 pub fn trajectory_plot(
     ctx: &MapContext,
     route: &DenseRoute,
@@ -68,10 +204,12 @@ pub fn trajectory_plot(
     let h = (((y1 - y0) as f32) * scale).ceil() as u32;
     let mut pm = Pixmap::new(w.max(1), h.max(1)).ok_or("plot too large")?;
     pm.fill(Color::from_rgba8(255, 255, 255, 255));
+    // Lines and markers grow with the labels on large plots (2 px at font scale 2).
+    let thick = Style::scale_for(w.max(h)) / 2.0;
     // CARLA's frame is left-handed: with +y down the image, the map is not mirrored.
     let to_px = |x: f64, y: f64| (((x - x0) as f32) * scale, ((y - y0) as f32) * scale);
     let draw_line =
-        |pm: &mut Pixmap, pts: &mut dyn Iterator<Item = [f64; 2]>, rgba: [u8; 4], width: f32| {
+        |pm: &mut Pixmap, pts: &mut dyn Iterator<Item = [f64; 2]>, rgb: [u8; 3], width: f32| {
             let mut pb = PathBuilder::new();
             let mut first = true;
             for [x, y] in pts {
@@ -84,16 +222,25 @@ pub fn trajectory_plot(
                 }
             }
             if let Some(path) = pb.finish() {
-                let mut paint = Paint::default();
-                paint.set_color_rgba8(rgba[0], rgba[1], rgba[2], rgba[3]);
-                paint.anti_alias = true;
                 let stroke = Stroke {
                     width,
                     ..Stroke::default()
                 };
-                pm.stroke_path(&path, &paint, &stroke, SkTransform::identity(), None);
+                pm.stroke_path(&path, &paint(rgb), &stroke, SkTransform::identity(), None);
             }
         };
+    let dot = |pm: &mut Pixmap, px: f32, py: f32, r: f32, rgb: [u8; 3]| {
+        if let Some(c) = PathBuilder::from_circle(px, py, r) {
+            pm.fill_path(
+                &c,
+                &paint(rgb),
+                tiny_skia::FillRule::Winding,
+                SkTransform::identity(),
+                None,
+            );
+        }
+    };
+    let mut lanes = false;
     for p in &ctx.graph.paths {
         if p.lane_type != LaneType::DRIVING {
             continue;
@@ -103,53 +250,96 @@ pub fn trajectory_plot(
             .iter()
             .any(|q| q[0] >= x0 && q[0] <= x1 && q[1] >= y0 && q[1] <= y1);
         if inside {
+            lanes = true;
             let lane_px = (p.width as f32 * scale).max(1.0);
             draw_line(
                 &mut pm,
                 &mut p.points.iter().map(|q| [q[0], q[1]]),
-                [215, 215, 215, 255],
+                LANE_RGB,
                 lane_px,
             );
         }
     }
+    let line_w = 2.0 * thick;
     draw_line(
         &mut pm,
         &mut route.points.iter().map(|p| {
             let l = p.location();
             [l.x, l.y]
         }),
-        [40, 90, 230, 255],
-        2.0,
+        ROUTE_RGB,
+        line_w,
     );
     draw_line(
         &mut pm,
         &mut run.trajectory.iter().copied(),
-        [20, 160, 60, 255],
-        2.0,
+        DRIVEN_RGB,
+        line_w,
     );
+    let start_r = 4.0 * thick;
+    if let Some(p) = route.points.first() {
+        let l = p.location();
+        let (px, py) = to_px(l.x, l.y);
+        dot(&mut pm, px, py, start_r, START_RGB);
+    }
+    let marker_r = 6.0 * thick;
+    let mut drawn = [0usize; InfractionKind::ALL.len()];
     for inf in &run.infractions {
         let Some(l) = inf.location else { continue };
-        let rgba = match inf.kind {
-            InfractionKind::CollisionPedestrian
-            | InfractionKind::CollisionVehicle
-            | InfractionKind::CollisionLayout => [220, 20, 20, 230],
-            InfractionKind::RedLight | InfractionKind::StopSign => [240, 140, 0, 230],
-            _ => [200, 0, 200, 230],
-        };
         let (px, py) = to_px(l.x, l.y);
-        if let Some(c) = PathBuilder::from_circle(px, py, 6.0) {
-            let mut paint = Paint::default();
-            paint.set_color_rgba8(rgba[0], rgba[1], rgba[2], rgba[3]);
-            pm.fill_path(
-                &c,
-                &paint,
-                tiny_skia::FillRule::Winding,
-                SkTransform::identity(),
-                None,
-            );
+        dot(&mut pm, px, py, marker_r, marker_rgb(inf.kind));
+        if let Some(i) = InfractionKind::ALL.iter().position(|k| *k == inf.kind) {
+            drawn[i] += 1;
         }
     }
-    Ok(pm)
+
+    let mut legend = Vec::new();
+    if lanes {
+        legend.push(LegendEntry::new("driving lanes", LANE_RGB, Key::Box));
+    }
+    legend.push(LegendEntry::new("route", ROUTE_RGB, Key::Line(line_w)));
+    legend.push(LegendEntry::new(
+        "route start",
+        START_RGB,
+        Key::Dot(start_r),
+    ));
+    if !run.trajectory.is_empty() {
+        legend.push(LegendEntry::new(
+            "driven path",
+            DRIVEN_RGB,
+            Key::Line(line_w),
+        ));
+    }
+    for (kind, n) in InfractionKind::ALL.into_iter().zip(drawn) {
+        if n > 0 {
+            legend.push(LegendEntry::new(
+                format!("{} x{n}", kind_label(kind)),
+                marker_rgb(kind),
+                Key::Dot(marker_r),
+            ));
+        }
+    }
+    let rec = &run.record;
+    let labels = Labels {
+        title: format!("{} - {}", rec.route_id, ctx.map.name()),
+        subtitle: format!(
+            "DS {:.1}  RC {:.1}  IP {:.2}  {}  {:.0} m",
+            rec.scores.score_composed,
+            rec.scores.score_route,
+            rec.scores.score_penalty,
+            rec.status,
+            rec.meta.route_length,
+        ),
+        legend,
+    };
+    Ok(decorate(&pm, scale as f64, &labels)?.0)
+}
+
+fn paint(rgb: [u8; 3]) -> Paint<'static> {
+    let mut paint = Paint::default();
+    paint.set_color_rgba8(rgb[0], rgb[1], rgb[2], 255);
+    paint.anti_alias = true;
+    paint
 }
 
 /// The recorded BEV frames as a GIF (downscaled 4x, 2 frames per second of game time).
@@ -174,4 +364,96 @@ fn write_gif(path: &Path, run: &RouteRun) -> Result<(), String> {
         enc.write_frame(&frame).map_err(|e| e.to_string())?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rgb(pm: &Pixmap, x: u32, y: u32) -> [u8; 3] {
+        let p = pm.pixel(x, y).expect("pixel in the figure");
+        [p.red(), p.green(), p.blue()]
+    }
+
+    /// Pixels of `want` in rows `rows`, all columns.
+    fn count(pm: &Pixmap, want: [u8; 3], rows: std::ops::Range<u32>) -> usize {
+        rows.flat_map(|y| (0..pm.width()).map(move |x| (x, y)))
+            .filter(|&(x, y)| rgb(pm, x, y) == want)
+            .count()
+    }
+
+    fn labels(entries: Vec<LegendEntry>) -> Labels {
+        Labels {
+            title: "RouteScenario_7_rep0 - Town01".into(),
+            subtitle: "DS 41.3  RC 82.0  IP 0.50  Failed - Agent deviated from the route".into(),
+            legend: entries,
+        }
+    }
+
+    #[test]
+    fn the_plot_gets_a_title_band_a_legend_and_a_true_scale_bar() {
+        // A 300 x 200 px map area at 2.5 px/m, filled so it can be told from the bands.
+        let mut area = Pixmap::new(300, 200).expect("area");
+        area.fill(Color::from_rgba8(1, 2, 3, 255));
+        let entries = vec![
+            LegendEntry::new("route", ROUTE_RGB, Key::Line(2.0)),
+            LegendEntry::new("driven path", DRIVEN_RGB, Key::Line(2.0)),
+            LegendEntry::new(
+                "collision: vehicle x1",
+                marker_rgb(InfractionKind::CollisionVehicle),
+                Key::Dot(6.0),
+            ),
+        ];
+        let (pm, d) = decorate(&area, 2.5, &labels(entries.clone())).expect("decorate");
+        // The area is copied whole, centred, between the bands.
+        let (ax, ay) = d.area_at;
+        assert_eq!(rgb(&pm, ax, ay), [1, 2, 3]);
+        assert_eq!(rgb(&pm, ax + 299, ay + 199), [1, 2, 3]);
+        assert_eq!(rgb(&pm, ax, ay - 2), [255, 255, 255]);
+        let right = pm.width() - 300 - ax;
+        assert!(
+            right == ax || right == ax + 1,
+            "not centred: {ax} | {right}"
+        );
+        assert!(d.title_bottom as u32 <= ay && d.legend_top as u32 > ay + 200);
+        // Black title text above the area, the subtitle wide enough to widen the figure.
+        assert!(count(&pm, [0, 0, 0], 0..ay) > 300, "no title");
+        assert!(pm.width() as f32 >= text_width(&labels(vec![]).subtitle, 2.0));
+        // Each legend key's colour below the area, where the layout put it.
+        let below = ay + 200..pm.height();
+        for (e, &(kx, ky)) in entries.iter().zip(&d.legend.keys) {
+            assert!(count(&pm, e.rgb, below.clone()) > 10, "{} key", e.label);
+            let (kw, kh) = d.legend.key_size;
+            let c = (
+                (kx + kw / 2.0) as u32,
+                (d.legend_top + ky + kh / 2.0) as u32,
+            );
+            assert_eq!(rgb(&pm, c.0, c.1), e.rgb, "{} key", e.label);
+        }
+        // The scale bar: a 1-2-5 length whose bar is that many metres at 2.5 px/m.
+        let sb = d.scale_bar.expect("scale bar");
+        assert!(
+            [10.0, 20.0, 50.0, 100.0, 200.0].contains(&sb.metres),
+            "{sb:?}"
+        );
+        let y = (sb.bar.top() + sb.bar.height() / 2.0) as u32;
+        let x0 = sb.bar.left() as u32;
+        let run = (x0..pm.width())
+            .take_while(|&x| rgb(&pm, x, y) == [0, 0, 0])
+            .count();
+        assert_eq!(run, (sb.metres * 2.5).round() as usize);
+        assert!(sb.bar.top() > d.legend_top + d.legend.height);
+        assert!(sb.bounds.bottom() <= pm.height() as f32);
+    }
+
+    #[test]
+    fn every_infraction_kind_has_a_marker_colour_and_a_label() {
+        let mut labels: Vec<&str> = InfractionKind::ALL.iter().map(|k| kind_label(*k)).collect();
+        labels.sort();
+        labels.dedup();
+        assert_eq!(labels.len(), InfractionKind::ALL.len());
+        assert_eq!(marker_rgb(InfractionKind::CollisionLayout), [220, 20, 20]);
+        assert_eq!(marker_rgb(InfractionKind::StopSign), [240, 140, 0]);
+        assert_eq!(marker_rgb(InfractionKind::RouteDeviation), [200, 0, 200]);
+    }
 }
