@@ -46,15 +46,22 @@ const DRIVEN_RGB: [u8; 3] = [20, 160, 60];
 const START_RGB: [u8; 3] = [0, 0, 0];
 const FRAME_RGB: [u8; 3] = [170, 170, 170];
 
-/// The marker colour of an infraction: red collisions, orange lights and stop signs,
-/// magenta the rest.
+/// The marker colour of an infraction, one per kind (reds for collisions, orange and gold
+/// for lights and stop signs, magenta for a route deviation, violet for blocked).
 fn marker_rgb(kind: InfractionKind) -> [u8; 3] {
     match kind {
-        InfractionKind::CollisionPedestrian
-        | InfractionKind::CollisionVehicle
-        | InfractionKind::CollisionLayout => [220, 20, 20],
-        InfractionKind::RedLight | InfractionKind::StopSign => [240, 140, 0],
-        _ => [200, 0, 200],
+        InfractionKind::CollisionVehicle => [220, 20, 20],
+        InfractionKind::CollisionPedestrian => [255, 110, 150],
+        InfractionKind::CollisionLayout => [130, 60, 20],
+        InfractionKind::RedLight => [240, 140, 0],
+        InfractionKind::StopSign => [190, 160, 0],
+        InfractionKind::OutsideRouteLanes => [0, 170, 170],
+        InfractionKind::MinSpeed => [120, 120, 0],
+        InfractionKind::YieldToEmergencyVehicle => [255, 200, 0],
+        InfractionKind::ScenarioTimeout => [100, 100, 100],
+        InfractionKind::RouteDeviation => [200, 0, 200],
+        InfractionKind::AgentBlocked => [110, 40, 170],
+        InfractionKind::RouteTimeout => [0, 0, 120],
     }
 }
 
@@ -76,11 +83,13 @@ fn kind_label(kind: InfractionKind) -> &'static str {
     }
 }
 
-/// The labels around the plot: title, scores line, legend.
+/// The labels around the plot: title, scores line, legend, and a line under the legend
+/// (empty: none).
 struct Labels {
     title: String,
     subtitle: String,
     legend: Vec<LegendEntry>,
+    note: String,
 }
 
 /// Where [`decorate`] put things (the tests check the pixels there).
@@ -110,6 +119,7 @@ fn decorate(area: &Pixmap, px_per_m: f64, labels: &Labels) -> Result<(Pixmap, De
         area.width() as f32 + 2.0 * pad,
         text_width(&labels.title, big.scale) + 2.0 * pad,
         text_width(&labels.subtitle, s) + 2.0 * pad,
+        text_width(&labels.note, s) + 2.0 * pad,
         240.0 * s,
     ]
     .into_iter()
@@ -118,7 +128,12 @@ fn decorate(area: &Pixmap, px_per_m: f64, labels: &Labels) -> Result<(Pixmap, De
     let legend_l = legend_layout(&labels.legend, &style, w - 2.0 * pad);
     let (hint_w, hint_h) = axes_hint_size(&style);
     let title_h = pad + big.line_h() + 2.0 * s + style.line_h() + pad;
-    let bottom_h = pad + legend_l.height + pad + style.line_h().max(hint_h) + 2.0 * pad;
+    let note_h = if labels.note.is_empty() {
+        0.0
+    } else {
+        style.line_h() + pad
+    };
+    let bottom_h = pad + legend_l.height + note_h + pad + style.line_h().max(hint_h) + 2.0 * pad;
     let left = ((w - area.width() as f32) / 2.0).floor() as u32;
     let right = w as u32 - area.width() - left;
     let mut pm = overlay::extend(
@@ -152,7 +167,9 @@ fn decorate(area: &Pixmap, px_per_m: f64, labels: &Labels) -> Result<(Pixmap, De
     overlay::text(&mut pm, &labels.subtitle, pad, sub_y, s, ink, Anchor::Left);
     let legend_top = top + ah + pad;
     let legend = overlay::legend(&mut pm, &labels.legend, 0.0, legend_top, w, &style);
-    let row_y = legend_top + legend.height + pad;
+    let note_y = legend_top + legend.height + pad / 2.0;
+    overlay::text(&mut pm, &labels.note, pad, note_y, s, ink, Anchor::Left);
+    let row_y = legend_top + legend.height + note_h + pad;
     let max_bar = (w - hint_w - 6.0 * pad) * 0.5;
     let scale_bar = overlay::scale_bar(&mut pm, pad, row_y, px_per_m, max_bar, &style);
     overlay::axes_hint(&mut pm, w - pad - hint_w, row_y, &style);
@@ -169,9 +186,9 @@ fn decorate(area: &Pixmap, px_per_m: f64, labels: &Labels) -> Result<(Pixmap, De
 }
 
 /// The route's trajectory plot: lanes (grey), route (blue, its start a black dot), driven
-/// trajectory (green), infractions (red: collisions, orange: lights and stops, magenta: the
-/// rest), under a title (route id, town; DS, RC, IP, status) and over a legend of exactly
-/// what is drawn, a metres scale bar and the north/axes hint.
+/// trajectory (green), infractions (a colour per kind: [`marker_rgb`]), under a title (route id, town; DS, RC, IP, status) and over a legend of exactly
+/// what is drawn, a line naming the infractions that have no place (min speed, outside
+/// route lanes: counted, not marked), a metres scale bar and the north/axes hint.
 pub fn trajectory_plot(
     ctx: &MapContext,
     route: &DenseRoute,
@@ -283,6 +300,7 @@ pub fn trajectory_plot(
         dot(&mut pm, px, py, start_r, START_RGB);
     }
     let marker_r = 6.0 * thick;
+    // Markers for the events with a place, counted per kind.
     let mut drawn = [0usize; InfractionKind::ALL.len()];
     for inf in &run.infractions {
         let Some(l) = inf.location else { continue };
@@ -319,7 +337,23 @@ pub fn trajectory_plot(
             ));
         }
     }
+    // The record's infractions that have no marker: those without a place (min speed,
+    // outside route lanes) and those the referee adds when the route ends (the final
+    // min-speed checks, route and scenario timeouts).
     let rec = &run.record;
+    let unplaced: Vec<String> = InfractionKind::ALL
+        .into_iter()
+        .zip(drawn)
+        .filter_map(|(kind, n)| {
+            let left = rec.infractions.get(kind).len().saturating_sub(n);
+            (left > 0).then(|| format!("{} x{left}", kind_label(kind)))
+        })
+        .collect();
+    let note = if unplaced.is_empty() {
+        String::new()
+    } else {
+        format!("not marked (no place): {}", unplaced.join(", "))
+    };
     let labels = Labels {
         title: format!("{} - {}", rec.route_id, ctx.map.name()),
         subtitle: format!(
@@ -331,6 +365,7 @@ pub fn trajectory_plot(
             rec.meta.route_length,
         ),
         legend,
+        note,
     };
     Ok(decorate(&pm, scale as f64, &labels)?.0)
 }
@@ -387,6 +422,7 @@ mod tests {
             title: "RouteScenario_7_rep0 - Town01".into(),
             subtitle: "DS 41.3  RC 82.0  IP 0.50  Failed - Agent deviated from the route".into(),
             legend: entries,
+            note: "not marked (no place): min speed x2".into(),
         }
     }
 
@@ -443,17 +479,32 @@ mod tests {
             .count();
         assert_eq!(run, (sb.metres * 2.5).round() as usize);
         assert!(sb.bar.top() > d.legend_top + d.legend.height);
+        // The note, between the legend and the scale bar.
+        let note_rows = (d.legend_top + d.legend.height) as u32..sb.bounds.top() as u32;
+        assert!(count(&pm, [0, 0, 0], note_rows) > 100, "no note line");
         assert!(sb.bounds.bottom() <= pm.height() as f32);
     }
 
     #[test]
-    fn every_infraction_kind_has_a_marker_colour_and_a_label() {
+    fn every_infraction_kind_has_its_own_marker_colour_and_label() {
         let mut labels: Vec<&str> = InfractionKind::ALL.iter().map(|k| kind_label(*k)).collect();
         labels.sort();
         labels.dedup();
         assert_eq!(labels.len(), InfractionKind::ALL.len());
-        assert_eq!(marker_rgb(InfractionKind::CollisionLayout), [220, 20, 20]);
-        assert_eq!(marker_rgb(InfractionKind::StopSign), [240, 140, 0]);
-        assert_eq!(marker_rgb(InfractionKind::RouteDeviation), [200, 0, 200]);
+        // Distinct from each other and from everything else the plot draws.
+        let mut colours: Vec<[u8; 3]> =
+            InfractionKind::ALL.iter().map(|k| marker_rgb(*k)).collect();
+        colours.extend([
+            LANE_RGB,
+            ROUTE_RGB,
+            DRIVEN_RGB,
+            START_RGB,
+            FRAME_RGB,
+            [255, 255, 255],
+        ]);
+        let n = colours.len();
+        colours.sort();
+        colours.dedup();
+        assert_eq!(colours.len(), n);
     }
 }
