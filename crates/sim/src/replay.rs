@@ -357,7 +357,7 @@ pub fn trajectory_plot(
     let labels = Labels {
         title: format!("{} - {}", rec.route_id, ctx.map.name()),
         subtitle: format!(
-            "DS {:.1}  RC {:.1}  IP {:.2}  {}  {:.0} m",
+            "DS {:.1}  RC {:.1}  IP {:.3}  {}  {:.0} m",
             rec.scores.score_composed,
             rec.scores.score_route,
             rec.scores.score_penalty,
