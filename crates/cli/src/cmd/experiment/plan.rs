@@ -3,9 +3,15 @@
 
 use clap::ValueEnum;
 
-/// `small`'s backbone freeze with ImageNet weights (measured in docs/experiment.md).
-const SMALL_FREEZE: i64 = 6;
-/// `small`'s epoch length in samples (several validation points in the hour).
+/// `small`'s backbone freeze with ImageNet weights: stem + MBConv stages 1–6, the prefix
+/// the training cache holds (measured in docs/experiment.md).
+const SMALL_FREEZE: i64 = 7;
+/// `small`'s training cache for the pretrained variants: this many augmented samples have
+/// their frozen prefix run once, then every epoch is a pass over them (session 6: the cached
+/// hour reached a validation loss 26 % below the uncached one's, docs/experiment.md).
+const SMALL_CACHED_PREFIX_SAMPLES: usize = 10240;
+/// `small`'s epoch length in samples for the network trained from scratch (nothing frozen,
+/// so nothing to cache; several validation points in the hour).
 const SMALL_SAMPLES_PER_EPOCH: usize = 2048;
 /// `small` validates on every k-th batch of the held-out training route.
 const SMALL_VAL_BATCH_STRIDE: usize = 8;
@@ -14,7 +20,8 @@ const SMALL_VAL_BATCH_STRIDE: usize = 8;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Scale {
     /// Two CPU cores, under an hour (training three networks included): short routes, Lite0
-    /// with stages 0–5 frozen, 4 epochs of 2,048 samples (w/ masks, from scratch: 1).
+    /// with stages 0–6 frozen and cached, 5 epochs over 10,240 samples (w/ masks, from
+    /// scratch: one epoch of 2,048).
     Small,
     /// One GPU, sized like the paper: 20 long training routes (~700k frames), validation
     /// routes 0–9 in the held-out towns, B0, the original recipe.
@@ -125,8 +132,12 @@ pub struct Training {
     /// Backbone stages kept frozen at their ImageNet weights (`freeze_backbone_stages`), for
     /// the variants that start from them; 0: all trained (the original recipe).
     pub freeze_backbone_stages: i64,
-    /// Training samples per epoch (`samples_per_epoch`; 0: every sample).
+    /// Training samples per epoch (`samples_per_epoch`; 0: every sample). Not given to the
+    /// cached variants, whose epoch is one pass over the cache.
     pub samples_per_epoch: usize,
+    /// Frozen-prefix training cache (`cached_prefix_samples`) of the variants that freeze
+    /// pretrained stages; 0: none (the original recipe).
+    pub cached_prefix_samples: usize,
     /// Validate on every k-th validation batch (`val_batch_stride`; 1: all).
     pub val_batch_stride: usize,
 }
@@ -187,10 +198,12 @@ impl Plan {
                 baselines,
                 training: Training {
                     backbone: "efficientnet_lite0",
-                    // 4 × 2,048 samples with the stages up to 5 frozen (~8.7 samples/s
-                    // under load here); from scratch (w/ masks, ~3.3 samples/s) one epoch,
-                    // about the same wall time as two pretrained ones (docs/experiment.md).
-                    epochs: 4,
+                    // 5 passes over 10,240 cached samples with stages 0–6 frozen (the
+                    // cache fills at ~45 samples/s, an epoch runs at ~150: ~9 min a
+                    // network, about what 4 × 2,048 uncached samples with stages 0–5
+                    // frozen took); from scratch (w/ masks, ~3.3 samples/s) one epoch of
+                    // 2,048 (docs/experiment.md).
+                    epochs: 5,
                     epochs_from_scratch: 1,
                     batch_size: 32,
                     micro_batch: 0,
@@ -199,6 +212,7 @@ impl Plan {
                     device: "cpu",
                     freeze_backbone_stages: SMALL_FREEZE,
                     samples_per_epoch: SMALL_SAMPLES_PER_EPOCH,
+                    cached_prefix_samples: SMALL_CACHED_PREFIX_SAMPLES,
                     val_batch_stride: SMALL_VAL_BATCH_STRIDE,
                 },
                 timing_frames: 200,
@@ -233,6 +247,7 @@ impl Plan {
                     device: "cuda",
                     freeze_backbone_stages: 0,
                     samples_per_epoch: 0,
+                    cached_prefix_samples: 0,
                     val_batch_stride: 1,
                 },
                 timing_frames: 1000,
@@ -266,6 +281,7 @@ impl Plan {
                     device: "cpu",
                     freeze_backbone_stages: 0,
                     samples_per_epoch: 0,
+                    cached_prefix_samples: 0,
                     val_batch_stride: 1,
                 },
                 timing_frames: 20,
@@ -295,16 +311,21 @@ impl Plan {
         if t.val_batch_stride > 1 {
             cfg["val_batch_stride"] = serde_json::json!(t.val_batch_stride);
         }
-        if t.samples_per_epoch > 0 {
+        // Only pretrained stages are worth freezing, and only a frozen prefix can be cached;
+        // from scratch everything trains.
+        let cached = pretrained && t.freeze_backbone_stages > 0 && t.cached_prefix_samples > 0;
+        if t.samples_per_epoch > 0 && !cached {
             cfg["samples_per_epoch"] = serde_json::json!(t.samples_per_epoch);
         }
         if let (true, Some(w)) = (v.pretrained, backbone_weights) {
             cfg["backbone_weights"] = serde_json::json!(w);
-            // Only pretrained stages are worth freezing; from scratch everything trains.
             if t.freeze_backbone_stages > 0 {
                 cfg["model"]["freeze_backbone_stages"] =
                     serde_json::json!(t.freeze_backbone_stages);
             }
+        }
+        if cached {
+            cfg["cached_prefix_samples"] = serde_json::json!(t.cached_prefix_samples);
         }
         cfg
     }
@@ -357,5 +378,24 @@ mod tests {
         let full = Plan::new(Scale::Full).train_config(&pri, Some(w));
         assert_eq!(frozen(&full), None);
         assert!(full.get("samples_per_epoch").is_none());
+        assert!(full.get("cached_prefix_samples").is_none());
+    }
+
+    #[test]
+    fn small_caches_the_frozen_prefix_of_the_pretrained_variants_only() {
+        let p = Plan::new(Scale::Small);
+        let w = std::path::Path::new("lite0.pth");
+        let [pri, no_aug, masks] = VARIANTS;
+        for v in [pri, no_aug] {
+            let c = p.train_config(&v, Some(w));
+            assert_eq!(c["cached_prefix_samples"], SMALL_CACHED_PREFIX_SAMPLES);
+            // An epoch is a pass over the cache, not a slice of the loader.
+            assert!(c.get("samples_per_epoch").is_none(), "{}", v.id);
+        }
+        // From scratch: nothing frozen, nothing cached, epochs cut by samples_per_epoch.
+        for c in [p.train_config(&masks, Some(w)), p.train_config(&pri, None)] {
+            assert!(c.get("cached_prefix_samples").is_none());
+            assert_eq!(c["samples_per_epoch"], SMALL_SAMPLES_PER_EPOCH);
+        }
     }
 }
